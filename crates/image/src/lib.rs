@@ -1,0 +1,206 @@
+//! Image buffers for tagtrail: row-major, tightly packed, 8 bits per channel. Codecs live in
+//! `tagtrail-io`; algorithm crates take these types and never touch files.
+#![deny(missing_docs)]
+
+use thiserror::Error;
+
+/// Why a buffer cannot become an image.
+#[derive(Debug, Error, Clone, PartialEq, Eq)]
+pub enum ImageError {
+    /// The buffer length does not match `width * height * channels`.
+    #[error(
+        "buffer of {len} bytes does not hold a {width}x{height} image with {channels} channel(s)"
+    )]
+    BufferSize {
+        /// Width in pixels.
+        width: usize,
+        /// Height in pixels.
+        height: usize,
+        /// Channels per pixel.
+        channels: usize,
+        /// Length received.
+        len: usize,
+    },
+}
+
+/// An image with `C` interleaved 8-bit channels (1 = gray, 3 = RGB).
+#[derive(Clone, PartialEq, Eq)]
+pub struct Image<const C: usize> {
+    width: usize,
+    height: usize,
+    data: Vec<u8>,
+}
+
+/// 8-bit grayscale image.
+pub type GrayImage = Image<1>;
+/// 8-bit RGB image.
+pub type RgbImage = Image<3>;
+
+impl<const C: usize> std::fmt::Debug for Image<C> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Image<{C}>({}x{})", self.width, self.height)
+    }
+}
+
+impl<const C: usize> Image<C> {
+    /// An image filled with one value in every channel.
+    pub fn filled(width: usize, height: usize, value: u8) -> Self {
+        Image {
+            width,
+            height,
+            data: vec![value; width * height * C],
+        }
+    }
+
+    /// Wraps a buffer, checking its length.
+    pub fn from_vec(width: usize, height: usize, data: Vec<u8>) -> Result<Self, ImageError> {
+        if width.checked_mul(height).and_then(|n| n.checked_mul(C)) != Some(data.len()) {
+            return Err(ImageError::BufferSize {
+                width,
+                height,
+                channels: C,
+                len: data.len(),
+            });
+        }
+        Ok(Image {
+            width,
+            height,
+            data,
+        })
+    }
+
+    /// Width in pixels.
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    /// Height in pixels.
+    pub fn height(&self) -> usize {
+        self.height
+    }
+
+    /// The raw interleaved bytes, row-major.
+    pub fn as_bytes(&self) -> &[u8] {
+        &self.data
+    }
+
+    /// Mutable raw bytes.
+    pub fn as_bytes_mut(&mut self) -> &mut [u8] {
+        &mut self.data
+    }
+
+    /// Gives the buffer back.
+    pub fn into_vec(self) -> Vec<u8> {
+        self.data
+    }
+
+    /// One row of interleaved bytes.
+    pub fn row(&self, y: usize) -> &[u8] {
+        &self.data[y * self.width * C..(y + 1) * self.width * C]
+    }
+
+    /// The channels of pixel `(x, y)`; panics outside the image (use in checked loops).
+    pub fn pixel(&self, x: usize, y: usize) -> [u8; C] {
+        let i = (y * self.width + x) * C;
+        let mut out = [0u8; C];
+        out.copy_from_slice(&self.data[i..i + C]);
+        out
+    }
+
+    /// Sets pixel `(x, y)`.
+    pub fn set_pixel(&mut self, x: usize, y: usize, value: [u8; C]) {
+        let i = (y * self.width + x) * C;
+        self.data[i..i + C].copy_from_slice(&value);
+    }
+}
+
+impl GrayImage {
+    /// Gray value at `(x, y)`.
+    #[inline]
+    pub fn get(&self, x: usize, y: usize) -> u8 {
+        self.data[y * self.width + x]
+    }
+
+    /// Bilinear sample at a sub-pixel position (integer = pixel centre), clamped at the border.
+    pub fn sample_bilinear(&self, x: f64, y: f64) -> f64 {
+        if self.width == 0 || self.height == 0 || !x.is_finite() || !y.is_finite() {
+            return 0.0;
+        }
+        let xm = (self.width - 1) as f64;
+        let ym = (self.height - 1) as f64;
+        let x = x.clamp(0.0, xm);
+        let y = y.clamp(0.0, ym);
+        let x0 = x.floor() as usize;
+        let y0 = y.floor() as usize;
+        let x1 = (x0 + 1).min(self.width - 1);
+        let y1 = (y0 + 1).min(self.height - 1);
+        let fx = x - x0 as f64;
+        let fy = y - y0 as f64;
+        let g = |x, y| self.get(x, y) as f64;
+        let top = g(x0, y0) * (1.0 - fx) + g(x1, y0) * fx;
+        let bottom = g(x0, y1) * (1.0 - fx) + g(x1, y1) * fx;
+        top * (1.0 - fy) + bottom * fy
+    }
+
+    /// Gray to RGB by replicating the channel.
+    pub fn to_rgb(&self) -> RgbImage {
+        let data = self.data.iter().flat_map(|&v| [v, v, v]).collect();
+        Image {
+            width: self.width,
+            height: self.height,
+            data,
+        }
+    }
+}
+
+impl RgbImage {
+    /// RGB to gray with OpenCV's weights (`0.299 R + 0.587 G + 0.114 B`, rounded), so that
+    /// detections on a converted colour image match OpenCV's `cvtColor`.
+    pub fn to_gray(&self) -> GrayImage {
+        let data = self
+            .data
+            .chunks_exact(3)
+            .map(|p| {
+                // Fixed point as in OpenCV (14 fractional bits).
+                let v = 4899 * p[0] as u32 + 9617 * p[1] as u32 + 1868 * p[2] as u32;
+                ((v + (1 << 13)) >> 14) as u8
+            })
+            .collect();
+        Image {
+            width: self.width,
+            height: self.height,
+            data,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn buffer_length_is_checked() {
+        assert!(GrayImage::from_vec(3, 2, vec![0; 6]).is_ok());
+        assert!(matches!(
+            RgbImage::from_vec(3, 2, vec![0; 6]),
+            Err(ImageError::BufferSize { len: 6, .. })
+        ));
+        assert!(GrayImage::from_vec(usize::MAX, 2, vec![]).is_err());
+    }
+
+    #[test]
+    fn bilinear_interpolates_between_centres() {
+        let img = GrayImage::from_vec(2, 1, vec![0, 100]).unwrap();
+        assert_eq!(img.sample_bilinear(0.0, 0.0), 0.0);
+        assert_eq!(img.sample_bilinear(0.25, 0.0), 25.0);
+        assert_eq!(img.sample_bilinear(5.0, 0.0), 100.0);
+        assert_eq!(img.sample_bilinear(f64::NAN, 0.0), 0.0);
+    }
+
+    #[test]
+    fn gray_conversion_matches_opencv_weights() {
+        let img = RgbImage::from_vec(3, 1, vec![255, 0, 0, 0, 255, 0, 0, 0, 255]).unwrap();
+        // cv2.cvtColor gives 76, 150, 29 for pure R, G, B.
+        assert_eq!(img.to_gray().as_bytes(), &[76, 150, 29]);
+    }
+}
