@@ -18,6 +18,9 @@ pub enum MarkersError {
         /// Number of markers in the dictionary.
         count: usize,
     },
+    /// A layout file is malformed or inconsistent.
+    #[error("layout: {0}")]
+    Layout(String),
     /// A parameter is outside its valid range.
     #[error("{name} must be {expected}, got {value}")]
     InvalidParameter {

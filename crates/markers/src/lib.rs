@@ -3,6 +3,8 @@
 //! OpenCV's `generateImageMarker` draws them, and layouts of markers on boards and arenas.
 #![deny(missing_docs)]
 
+/// The built-in layouts (`builtin`, `eyantra2012`).
+pub mod builtin;
 /// Generated code tables of OpenCV's predefined dictionaries.
 #[allow(missing_docs)]
 pub mod dict;
@@ -14,8 +16,11 @@ pub mod error;
 pub mod generate;
 /// Marker bit grids and images as OpenCV draws them.
 pub mod image;
+/// Board and arena layouts: markers, ChArUco, track and robot marker.
+pub mod layout;
 
 pub use dictionary::{Dictionary, Match};
 pub use error::MarkersError;
 pub use generate::generate_dictionary;
 pub use image::{marker_cells, marker_image};
+pub use layout::{Layout, PlacedMarker};
