@@ -18,6 +18,8 @@ pub mod generate;
 pub mod image;
 /// Board and arena layouts: markers, ChArUco, track and robot marker.
 pub mod layout;
+/// The exact artwork of a layout as a function of position.
+pub mod paint;
 
 pub use dictionary::{Dictionary, Match};
 pub use error::MarkersError;

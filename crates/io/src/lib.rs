@@ -1,0 +1,17 @@
+//! tagtrail's file formats. Every error names the file and what was wrong inside it.
+#![deny(missing_docs)]
+
+/// OpenCV camera files (FileStorage YAML) read and written.
+pub mod camera;
+/// OpenCV dictionary YAML (`markersize`, `maxCorrectionBits`, `marker_N`).
+pub mod dictionary;
+/// Errors naming the file.
+pub mod error;
+/// PNG/JPEG load and save.
+pub mod image;
+/// Layout files and built-in layout names.
+pub mod layout;
+/// A minimal reader for OpenCV FileStorage YAML.
+pub mod opencv_yaml;
+
+pub use error::IoError;
