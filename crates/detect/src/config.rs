@@ -1,0 +1,287 @@
+//! Detector configuration. `Default` is the only place defaults live; presets are TOML files
+//! in `presets/` that state only their deviations from the defaults.
+
+use serde::{Deserialize, Serialize};
+
+use crate::DetectError;
+
+/// Adaptive threshold: a pixel is dark when it is `offset` below the mean of the
+/// `window`×`window` box around it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ThresholdConfig {
+    /// Box sizes in pixels (odd, ≥ 3), one segmentation pass each. Default `[15, 45]`: 15 px
+    /// separates the cells of small markers, 45 px keeps the border ring of large or blurred
+    /// ones connected.
+    pub windows: Vec<usize>,
+    /// Gray levels below the local mean for a pixel to be dark. Default 7 (OpenCV's C).
+    pub offset: u8,
+}
+
+impl Default for ThresholdConfig {
+    fn default() -> Self {
+        ThresholdConfig {
+            windows: vec![15, 45],
+            offset: 7,
+        }
+    }
+}
+
+/// Which candidates count as quads.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct QuadConfig {
+    /// Smallest marker side in pixels (at full resolution). Default 10.
+    pub min_side_px: f64,
+    /// Largest marker side as a fraction of the image's larger dimension. Default 1.0.
+    pub max_side_rate: f64,
+    /// Polygon approximation tolerance as a fraction of the contour length (OpenCV's
+    /// `polygonalApproxAccuracyRate`). Default 0.03.
+    pub approx_rate: f64,
+    /// Corners closer than this to the image border (px) reject the candidate. Default 1.
+    pub min_border_distance_px: f64,
+}
+
+impl Default for QuadConfig {
+    fn default() -> Self {
+        QuadConfig {
+            min_side_px: 10.0,
+            max_side_rate: 1.0,
+            approx_rate: 0.03,
+            min_border_distance_px: 1.0,
+        }
+    }
+}
+
+/// Reading the cells and identifying the code.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DecodeConfig {
+    /// Fraction of OpenCV's `maxCorrectionBits` that may be corrected (OpenCV's
+    /// `errorCorrectionRate`). Default 0.6.
+    pub error_correction_rate: f64,
+    /// Fraction of border cells allowed to read white. Default 0.15.
+    pub max_border_error_rate: f64,
+    /// Minimum gray difference between the darkest and brightest cell. Default 20.
+    pub min_contrast: f64,
+    /// Also look for white-on-black markers. Default false.
+    pub detect_inverted: bool,
+}
+
+impl Default for DecodeConfig {
+    fn default() -> Self {
+        DecodeConfig {
+            error_correction_rate: 0.6,
+            max_border_error_rate: 0.15,
+            min_contrast: 20.0,
+            detect_inverted: false,
+        }
+    }
+}
+
+/// Sub-pixel refinement of the corners from the four edges.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RefineConfig {
+    /// Refine at all. Default true.
+    pub enabled: bool,
+    /// Edge-fit iterations. Default 3.
+    pub iterations: usize,
+    /// Longest half-profile across an edge, px; it also never exceeds 45% of a cell.
+    /// Default 5.
+    pub max_profile_px: f64,
+}
+
+impl Default for RefineConfig {
+    fn default() -> Self {
+        RefineConfig {
+            enabled: true,
+            iterations: 3,
+            max_profile_px: 5.0,
+        }
+    }
+}
+
+/// All detector parameters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DetectConfig {
+    /// Thresholding.
+    pub threshold: ThresholdConfig,
+    /// Quad filters.
+    pub quad: QuadConfig,
+    /// Decoding.
+    pub decode: DecodeConfig,
+    /// Corner refinement.
+    pub refine: RefineConfig,
+    /// Segment an image downscaled by this integer factor (1 = full resolution), then refine
+    /// at full resolution: the ArUco3 idea, for speed on large frames. Default 1.
+    pub segmentation_downscale: usize,
+}
+
+impl Default for DetectConfig {
+    fn default() -> Self {
+        DetectConfig {
+            threshold: ThresholdConfig::default(),
+            quad: QuadConfig::default(),
+            decode: DecodeConfig::default(),
+            refine: RefineConfig::default(),
+            segmentation_downscale: 1,
+        }
+    }
+}
+
+const PRESETS: &[(&str, &str)] = &[
+    ("standard", include_str!("../presets/standard.toml")),
+    ("fast", include_str!("../presets/fast.toml")),
+    ("accurate", include_str!("../presets/accurate.toml")),
+];
+
+impl DetectConfig {
+    /// A named preset: `standard` (the defaults), `fast`, `accurate`.
+    pub fn preset(name: &str) -> Result<Self, DetectError> {
+        let text = PRESETS
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, t)| *t)
+            .ok_or_else(|| DetectError::UnknownPreset(name.to_string()))?;
+        Self::from_toml_str(name, text)
+    }
+
+    /// Parses a config (or preset) from TOML; missing fields keep their defaults.
+    pub fn from_toml_str(name: &str, text: &str) -> Result<Self, DetectError> {
+        let cfg: DetectConfig = toml::from_str(text).map_err(|e| DetectError::Preset {
+            name: name.to_string(),
+            message: e.to_string(),
+        })?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// Checks every field once; the detector never rewrites its config afterwards.
+    pub fn validate(&self) -> Result<(), DetectError> {
+        let bad = |field, expected, value: String| {
+            Err(DetectError::Config {
+                field,
+                expected,
+                value,
+            })
+        };
+        if self.threshold.windows.is_empty() {
+            return bad("threshold.windows", "a non-empty list", "[]".into());
+        }
+        if let Some(w) = self
+            .threshold
+            .windows
+            .iter()
+            .find(|&&w| w < 3 || w % 2 == 0 || w > 1001)
+        {
+            return bad(
+                "threshold.windows",
+                "odd sizes between 3 and 1001",
+                w.to_string(),
+            );
+        }
+        if !(self.quad.min_side_px >= 4.0) {
+            return bad(
+                "quad.min_side_px",
+                ">= 4",
+                self.quad.min_side_px.to_string(),
+            );
+        }
+        if !(self.quad.max_side_rate > 0.0 && self.quad.max_side_rate <= 4.0) {
+            return bad(
+                "quad.max_side_rate",
+                "in (0, 4]",
+                self.quad.max_side_rate.to_string(),
+            );
+        }
+        if !(self.quad.approx_rate > 0.0 && self.quad.approx_rate < 0.2) {
+            return bad(
+                "quad.approx_rate",
+                "in (0, 0.2)",
+                self.quad.approx_rate.to_string(),
+            );
+        }
+        if !(self.quad.min_border_distance_px >= 0.0) {
+            return bad(
+                "quad.min_border_distance_px",
+                ">= 0",
+                self.quad.min_border_distance_px.to_string(),
+            );
+        }
+        if !(0.0..=1.0).contains(&self.decode.error_correction_rate) {
+            return bad(
+                "decode.error_correction_rate",
+                "in [0, 1]",
+                self.decode.error_correction_rate.to_string(),
+            );
+        }
+        if !(0.0..=0.5).contains(&self.decode.max_border_error_rate) {
+            return bad(
+                "decode.max_border_error_rate",
+                "in [0, 0.5]",
+                self.decode.max_border_error_rate.to_string(),
+            );
+        }
+        if !(self.decode.min_contrast >= 0.0 && self.decode.min_contrast <= 255.0) {
+            return bad(
+                "decode.min_contrast",
+                "in [0, 255]",
+                self.decode.min_contrast.to_string(),
+            );
+        }
+        if self.refine.iterations > 20 {
+            return bad(
+                "refine.iterations",
+                "at most 20",
+                self.refine.iterations.to_string(),
+            );
+        }
+        if !(self.refine.max_profile_px >= 1.0 && self.refine.max_profile_px <= 50.0) {
+            return bad(
+                "refine.max_profile_px",
+                "in [1, 50]",
+                self.refine.max_profile_px.to_string(),
+            );
+        }
+        if !(1..=8).contains(&self.segmentation_downscale) {
+            return bad(
+                "segmentation_downscale",
+                "between 1 and 8",
+                self.segmentation_downscale.to_string(),
+            );
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn presets_parse_and_standard_is_the_default() {
+        assert_eq!(
+            DetectConfig::preset("standard").unwrap(),
+            DetectConfig::default()
+        );
+        assert_ne!(
+            DetectConfig::preset("fast").unwrap(),
+            DetectConfig::default()
+        );
+        assert!(DetectConfig::preset("accurate").is_ok());
+        assert!(matches!(
+            DetectConfig::preset("x"),
+            Err(DetectError::UnknownPreset(_))
+        ));
+    }
+
+    #[test]
+    fn bad_fields_are_named() {
+        let e = DetectConfig::from_toml_str("t", "[threshold]\nwindows = [4]\n").unwrap_err();
+        assert!(e.to_string().contains("threshold.windows"), "{e}");
+        let e = DetectConfig::from_toml_str("t", "[quad]\nbogus = 1\n").unwrap_err();
+        assert!(e.to_string().contains("bogus"), "{e}");
+    }
+}

@@ -1,0 +1,207 @@
+//! Reading a quad's cell grid: perspective sampling of each cell's centre region, an Otsu
+//! split of the cell means, the black-border check, then identification (closest code).
+
+use nalgebra::Point2;
+use tagtrail_geometry::Homography;
+use tagtrail_image::GrayImage;
+use tagtrail_markers::Dictionary;
+
+use crate::config::DecodeConfig;
+
+/// Samples per cell along each axis; they cover the central half of the cell, so a corner
+/// error of a quarter cell still reads the right cell.
+const SAMPLES: usize = 3;
+
+/// The cell means of a quad read as an `m×m` grid (`m` = bits + 2·border), row-major from the
+/// quad's first corner, which is the grid's top-left.
+pub fn sample_cells(img: &GrayImage, quad: &[Point2<f64>; 4], m: usize) -> Option<Vec<f64>> {
+    let mf = m as f64;
+    let square = [
+        Point2::new(0.0, 0.0),
+        Point2::new(mf, 0.0),
+        Point2::new(mf, mf),
+        Point2::new(0.0, mf),
+    ];
+    let h = Homography::estimate(&square, quad).ok()?;
+    let mut out = Vec::with_capacity(m * m);
+    for r in 0..m {
+        for c in 0..m {
+            let mut acc = 0.0;
+            for sy in 0..SAMPLES {
+                for sx in 0..SAMPLES {
+                    let u = c as f64 + 0.25 + 0.5 * (sx as f64 + 0.5) / SAMPLES as f64;
+                    let v = r as f64 + 0.25 + 0.5 * (sy as f64 + 0.5) / SAMPLES as f64;
+                    let p = h.apply(&Point2::new(u, v))?;
+                    acc += img.sample_bilinear(p.x, p.y);
+                }
+            }
+            out.push(acc / (SAMPLES * SAMPLES) as f64);
+        }
+    }
+    Some(out)
+}
+
+/// Otsu's threshold over a small set of values.
+pub fn otsu(values: &[f64]) -> f64 {
+    let mut v: Vec<f64> = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    let n = v.len() as f64;
+    let total: f64 = v.iter().sum();
+    let (mut best, mut best_t) = (-1.0, (v[0] + v[v.len() - 1]) / 2.0);
+    let mut sum0 = 0.0;
+    for i in 0..v.len() - 1 {
+        sum0 += v[i];
+        let w0 = (i + 1) as f64;
+        let w1 = n - w0;
+        let m0 = sum0 / w0;
+        let m1 = (total - sum0) / w1;
+        let between = w0 * w1 * (m0 - m1) * (m0 - m1);
+        if between > best {
+            best = between;
+            best_t = (v[i] + v[i + 1]) / 2.0;
+        }
+    }
+    best_t
+}
+
+/// A decoded grid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Decoded {
+    /// Index of the dictionary in the detector's list.
+    pub dictionary: usize,
+    /// Marker id.
+    pub id: usize,
+    /// OpenCV rotation: counter-clockwise quarter turns from the code to what was read.
+    pub rotation: u8,
+    /// Corrected bit errors.
+    pub hamming: u32,
+    /// White-on-black marker.
+    pub inverted: bool,
+    /// Smallest distance of an inner cell mean from the threshold, over the contrast (0..0.5):
+    /// how clearly the bits were read.
+    pub margin: f64,
+}
+
+/// Why a quad did not decode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DecodeFailure {
+    /// The quad could not be sampled (degenerate homography).
+    Geometry,
+    /// Too little contrast between cells.
+    LowContrast,
+    /// Too many white cells in the border.
+    Border,
+    /// No code within the correction distance.
+    NoMatch,
+}
+
+/// Reads the quad against every dictionary (grouped by marker size, sampled once per size).
+pub fn decode(
+    img: &GrayImage,
+    quad: &[Point2<f64>; 4],
+    dicts: &[Dictionary],
+    border_bits: usize,
+    cfg: &DecodeConfig,
+) -> Result<Decoded, DecodeFailure> {
+    let mut sizes: Vec<usize> = dicts.iter().map(|d| d.marker_size()).collect();
+    sizes.sort_unstable();
+    sizes.dedup();
+    let mut failure = DecodeFailure::NoMatch;
+    let mut best: Option<Decoded> = None;
+    for n in sizes {
+        let m = n + 2 * border_bits;
+        let Some(cells) = sample_cells(img, quad, m) else {
+            failure = DecodeFailure::Geometry;
+            continue;
+        };
+        let (lo, hi) = cells
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
+        if hi - lo < cfg.min_contrast {
+            failure = DecodeFailure::LowContrast;
+            continue;
+        }
+        let t = otsu(&cells);
+        for inverted in [false, true] {
+            if inverted && !cfg.detect_inverted {
+                continue;
+            }
+            let white = |v: f64| (v > t) != inverted;
+            let mut border_white = 0usize;
+            let mut border_total = 0usize;
+            let mut bits = Vec::with_capacity(n * n);
+            let mut margin = f64::MAX;
+            for r in 0..m {
+                for c in 0..m {
+                    let v = cells[r * m + c];
+                    let inner = r >= border_bits
+                        && r < m - border_bits
+                        && c >= border_bits
+                        && c < m - border_bits;
+                    if inner {
+                        bits.push(white(v));
+                        margin = margin.min((v - t).abs() / (hi - lo));
+                    } else {
+                        border_total += 1;
+                        border_white += white(v) as usize;
+                    }
+                }
+            }
+            if border_white as f64 > cfg.max_border_error_rate * border_total as f64 {
+                failure = DecodeFailure::Border;
+                continue;
+            }
+            let code = tagtrail_markers::dictionary::bits_to_code(&bits);
+            for (di, d) in dicts
+                .iter()
+                .enumerate()
+                .filter(|(_, d)| d.marker_size() == n)
+            {
+                let max_errors =
+                    (d.max_correction_bits() as f64 * cfg.error_correction_rate).floor() as u32;
+                if let Some(mt) = d.identify(code, max_errors)
+                    && best.as_ref().is_none_or(|b| mt.distance < b.hamming)
+                {
+                    best = Some(Decoded {
+                        dictionary: di,
+                        id: mt.id,
+                        rotation: mt.rotation,
+                        hamming: mt.distance,
+                        inverted,
+                        margin,
+                    });
+                }
+            }
+        }
+    }
+    best.ok_or(failure)
+}
+
+/// The quad's corners in the marker's own order TL, TR, BR, BL, given OpenCV's rotation.
+pub fn order_corners(quad: &[Point2<f64>; 4], rotation: u8) -> [Point2<f64>; 4] {
+    let r = rotation as usize;
+    std::array::from_fn(|k| quad[(k + 4 - r) % 4])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn otsu_splits_two_clusters() {
+        let t = otsu(&[10.0, 12.0, 11.0, 200.0, 210.0, 205.0, 9.0]);
+        assert!(t > 12.0 && t < 200.0);
+    }
+
+    #[test]
+    fn corner_order_follows_the_rotation() {
+        let q = [
+            Point2::new(0.0, 0.0),
+            Point2::new(1.0, 0.0),
+            Point2::new(1.0, 1.0),
+            Point2::new(0.0, 1.0),
+        ];
+        assert_eq!(order_corners(&q, 0), q);
+        assert_eq!(order_corners(&q, 1), [q[3], q[0], q[1], q[2]]);
+    }
+}

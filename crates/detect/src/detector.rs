@@ -1,0 +1,335 @@
+//! The detection pipeline: five steps over one image.
+
+use nalgebra::Point2;
+use tagtrail_image::GrayImage;
+use tagtrail_markers::Dictionary;
+
+use crate::DetectError;
+use crate::config::DetectConfig;
+use crate::decode::{DecodeFailure, decode, order_corners};
+use crate::quad::fit_quad;
+use crate::refine::refine_corners;
+use crate::segment::{components, trace_outer};
+use crate::threshold::{Integral, adaptive_threshold, downscale};
+
+/// A detected marker.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Detection {
+    /// Index of the dictionary in the detector's list.
+    pub dictionary: usize,
+    /// Marker id.
+    pub id: usize,
+    /// Corners TL, TR, BR, BL of the marker's own frame, pixels (integer = pixel centre).
+    pub corners: [Point2<f64>; 4],
+    /// Bit errors corrected.
+    pub hamming: u32,
+    /// White-on-black.
+    pub inverted: bool,
+    /// How clearly the bits read (0..0.5; see `decode::Decoded::margin`).
+    pub margin: f64,
+    /// Whether sub-pixel refinement succeeded (else the corners are the contour's).
+    pub refined: bool,
+}
+
+/// A quad that did not become a detection.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rejected {
+    /// Its corners (clockwise on screen), pixels.
+    pub corners: [Point2<f64>; 4],
+    /// Why.
+    pub reason: DecodeFailure,
+}
+
+/// Detections plus what a developer needs to see why something was missed.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct DetectionReport {
+    /// The markers.
+    pub detections: Vec<Detection>,
+    /// Quads that did not decode.
+    pub rejected: Vec<Rejected>,
+    /// Components that passed the size filter, summed over threshold passes.
+    pub components: usize,
+    /// Quads found, summed over passes.
+    pub quads: usize,
+}
+
+/// A configured detector for a set of dictionaries.
+#[derive(Debug, Clone)]
+pub struct Detector {
+    config: DetectConfig,
+    dictionaries: Vec<Dictionary>,
+}
+
+impl Detector {
+    /// Validates the config once; errors name the field.
+    pub fn new(config: DetectConfig, dictionaries: Vec<Dictionary>) -> Result<Self, DetectError> {
+        config.validate()?;
+        if dictionaries.is_empty() {
+            return Err(DetectError::NoDictionary);
+        }
+        Ok(Detector {
+            config,
+            dictionaries,
+        })
+    }
+
+    /// The dictionaries, indexed as `Detection::dictionary`.
+    pub fn dictionaries(&self) -> &[Dictionary] {
+        &self.dictionaries
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &DetectConfig {
+        &self.config
+    }
+
+    /// Detects markers.
+    pub fn detect(&self, img: &GrayImage) -> Vec<Detection> {
+        self.detect_report(img).detections
+    }
+
+    /// Detects markers and reports rejected candidates and stage counts.
+    pub fn detect_report(&self, img: &GrayImage) -> DetectionReport {
+        let mut report = DetectionReport::default();
+        let cfg = &self.config;
+        if img.width() < 8 || img.height() < 8 {
+            return report;
+        }
+        // 1. The image to segment: full resolution or downscaled (corners are mapped back).
+        let factor = cfg
+            .segmentation_downscale
+            .min(img.width().min(img.height()) / 8)
+            .max(1);
+        let small;
+        let seg_img = if factor > 1 {
+            small = downscale(img, factor);
+            &small
+        } else {
+            img
+        };
+        let scale = factor as f64;
+        let (w, h) = (seg_img.width(), seg_img.height());
+        let integral = Integral::new(seg_img);
+        let min_side = ((cfg.quad.min_side_px / scale) * 0.8).floor().max(3.0) as u32;
+        let max_side =
+            ((img.width().max(img.height()) as f64 * cfg.quad.max_side_rate / scale) * 1.2) as u32;
+        let mut mask = Vec::new();
+        let polarities: &[bool] = if cfg.decode.detect_inverted {
+            &[false, true]
+        } else {
+            &[false]
+        };
+        for &window in &cfg.threshold.windows {
+            let window = ((window as f64 / scale).round() as usize).max(3) | 1;
+            for &bright in polarities {
+                // 2. Threshold.
+                adaptive_threshold(
+                    seg_img,
+                    &integral,
+                    window,
+                    cfg.threshold.offset,
+                    bright,
+                    &mut mask,
+                );
+                // 3. Components and their outer contours → quads.
+                let comps = components(&mask, w, h, min_side, max_side);
+                report.components += comps.len();
+                for c in comps {
+                    let max_len = 4 * (c.x1 - c.x0 + c.y1 - c.y0 + 2) as usize + 16;
+                    let Some(contour) = trace_outer(&mask, w, h, c.start, max_len) else {
+                        continue;
+                    };
+                    let Some(q) = fit_quad(&contour, &cfg.quad, scale, w, h) else {
+                        continue;
+                    };
+                    report.quads += 1;
+                    let quad = q
+                        .map(|p| Point2::new((p.x + 0.5) * scale - 0.5, (p.y + 0.5) * scale - 0.5));
+                    if report
+                        .detections
+                        .iter()
+                        .any(|d| contains(&d.corners, centroid(&quad)))
+                    {
+                        continue; // found in an earlier pass
+                    }
+                    // 4. Decode, 5. refine (and re-read on the refined corners).
+                    self.decode_and_refine(img, &quad, &mut report);
+                }
+            }
+        }
+        report.detections.sort_by_key(|d| (d.dictionary, d.id));
+        report
+    }
+
+    fn decode_and_refine(
+        &self,
+        img: &GrayImage,
+        quad: &[Point2<f64>; 4],
+        report: &mut DetectionReport,
+    ) {
+        let cfg = &self.config;
+        let border = 1;
+        let decoded = match decode(img, quad, &self.dictionaries, border, &cfg.decode) {
+            Ok(d) => d,
+            Err(reason) => {
+                report.rejected.push(Rejected {
+                    corners: *quad,
+                    reason,
+                });
+                return;
+            }
+        };
+        let cells = self.dictionaries[decoded.dictionary].marker_size() + 2 * border;
+        let mut corners = *quad;
+        let mut refined = false;
+        if cfg.refine.enabled
+            && let Some(r) = refine_corners(img, quad, cells, &cfg.refine)
+        {
+            corners = r;
+            refined = true;
+        }
+        // The refined corners must read the same marker; if not, the refinement wandered off.
+        let decoded = if refined {
+            match decode(
+                img,
+                &corners,
+                &self.dictionaries[decoded.dictionary..=decoded.dictionary],
+                border,
+                &cfg.decode,
+            ) {
+                Ok(mut d2) if d2.id == decoded.id && d2.rotation == decoded.rotation => {
+                    d2.dictionary = decoded.dictionary;
+                    d2
+                }
+                _ => {
+                    corners = *quad;
+                    refined = false;
+                    decoded
+                }
+            }
+        } else {
+            decoded
+        };
+        report.detections.push(Detection {
+            dictionary: decoded.dictionary,
+            id: decoded.id,
+            corners: order_corners(&corners, decoded.rotation),
+            hamming: decoded.hamming,
+            inverted: decoded.inverted,
+            margin: decoded.margin,
+            refined,
+        });
+    }
+}
+
+fn centroid(q: &[Point2<f64>; 4]) -> Point2<f64> {
+    Point2::from((q[0].coords + q[1].coords + q[2].coords + q[3].coords) / 4.0)
+}
+
+/// Point in a convex quad of either winding.
+fn contains(q: &[Point2<f64>; 4], p: Point2<f64>) -> bool {
+    let s: Vec<f64> = (0..4)
+        .map(|i| {
+            let (a, b) = (q[i], q[(i + 1) % 4]);
+            (b - a).x * (p.y - a.y) - (b - a).y * (p.x - a.x)
+        })
+        .collect();
+    s.iter().all(|&v| v >= 0.0) || s.iter().all(|&v| v <= 0.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use tagtrail_markers::marker_image;
+
+    /// A marker pasted axis-aligned on a white page at an integer offset, `k` px per cell.
+    fn page_with_marker(
+        dict: &Dictionary,
+        id: usize,
+        k: usize,
+        x0: usize,
+        y0: usize,
+        rot: usize,
+    ) -> (GrayImage, [Point2<f64>; 4]) {
+        let n = dict.marker_size() + 2;
+        let m = marker_image(dict, id, n * k, 1).unwrap();
+        let (w, h) = (x0 * 2 + n * k, y0 * 2 + n * k);
+        let mut img = GrayImage::filled(w, h, 255);
+        let side = n * k;
+        for y in 0..side {
+            for x in 0..side {
+                // Rotate the marker image by `rot` quarter turns clockwise on screen.
+                let (sx, sy) = match rot % 4 {
+                    0 => (x, y),
+                    1 => (y, side - 1 - x),
+                    2 => (side - 1 - x, side - 1 - y),
+                    _ => (side - 1 - y, x),
+                };
+                img.set_pixel(x0 + x, y0 + y, [m.get(sx, sy)]);
+            }
+        }
+        // Marker corners TL, TR, BR, BL (pixel edges: centres at integers, edges at ±0.5).
+        let (a, b) = (x0 as f64 - 0.5, (x0 + side) as f64 - 0.5);
+        let (c, d) = (y0 as f64 - 0.5, (y0 + side) as f64 - 0.5);
+        let screen = [
+            Point2::new(a, c),
+            Point2::new(b, c),
+            Point2::new(b, d),
+            Point2::new(a, d),
+        ];
+        // Rotating the content clockwise by `rot` moves the marker's TL to screen corner `rot`.
+        let corners = std::array::from_fn(|i| screen[(i + rot) % 4]);
+        (img, corners)
+    }
+
+    #[test]
+    fn finds_id_and_corner_order_at_every_rotation() {
+        let dict = Dictionary::predefined("DICT_6X6_250").unwrap();
+        let det = Detector::new(DetectConfig::default(), vec![dict.clone()]).unwrap();
+        for rot in 0..4 {
+            let (img, truth) = page_with_marker(&dict, 23, 8, 30, 30, rot);
+            let d = det.detect(&img);
+            assert_eq!(d.len(), 1, "rotation {rot}");
+            assert_eq!(d[0].id, 23);
+            for i in 0..4 {
+                let e = (d[0].corners[i] - truth[i]).norm();
+                assert!(
+                    e < 0.05,
+                    "rotation {rot} corner {i}: {:?} vs {:?} ({e:.3} px)",
+                    d[0].corners[i],
+                    truth[i]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn blank_and_tiny_images_give_nothing() {
+        let dict = Dictionary::predefined("DICT_4X4_50").unwrap();
+        let det = Detector::new(DetectConfig::default(), vec![dict]).unwrap();
+        for (w, h, v) in [
+            (0, 0, 0),
+            (1, 1, 0),
+            (64, 64, 0),
+            (64, 64, 255),
+            (5, 300, 128),
+        ] {
+            assert!(det.detect(&GrayImage::filled(w, h, v)).is_empty());
+        }
+        assert!(matches!(
+            Detector::new(DetectConfig::default(), vec![]),
+            Err(DetectError::NoDictionary)
+        ));
+    }
+
+    #[test]
+    fn several_dictionaries_in_one_pass() {
+        let a = Dictionary::predefined("DICT_4X4_50").unwrap();
+        let b = Dictionary::predefined("DICT_7X7_50").unwrap();
+        let (img, _) = page_with_marker(&b, 7, 6, 20, 20, 0);
+        let det = Detector::new(DetectConfig::default(), vec![a, b]).unwrap();
+        let d = det.detect(&img);
+        assert_eq!(d.len(), 1);
+        assert_eq!((d[0].dictionary, d[0].id), (1, 7));
+    }
+}

@@ -1,0 +1,194 @@
+//! From a closed contour to a convex quadrilateral: Douglas-Peucker approximation, then the
+//! shape filters. Corners come out clockwise on screen (y down), starting anywhere.
+
+use nalgebra::Point2;
+
+use crate::config::QuadConfig;
+
+/// Douglas-Peucker simplification of a closed contour with tolerance `eps` (px). Returns the
+/// indices of the kept vertices in contour order.
+pub fn approx_closed(contour: &[Point2<f64>], eps: f64) -> Vec<usize> {
+    let n = contour.len();
+    if n < 4 {
+        return (0..n).collect();
+    }
+    // Split at the point farthest from the first, and at the point farthest from that one:
+    // both are surely vertices of the simplified polygon.
+    let far = |from: usize| -> usize {
+        (0..n)
+            .max_by(|&a, &b| {
+                (contour[a] - contour[from])
+                    .norm_squared()
+                    .total_cmp(&(contour[b] - contour[from]).norm_squared())
+            })
+            .unwrap_or(0)
+    };
+    let a = far(0);
+    let b = far(a);
+    let (i0, i1) = if a < b { (a, b) } else { (b, a) };
+    let mut keep = vec![i0];
+    simplify(contour, i0, i1, eps, &mut keep);
+    keep.push(i1);
+    simplify_wrap(contour, i1, i0, eps, &mut keep);
+    keep
+}
+
+/// Recursive DP between indices `a < b` (exclusive), pushing kept indices in order.
+fn simplify(c: &[Point2<f64>], a: usize, b: usize, eps: f64, keep: &mut Vec<usize>) {
+    if b <= a + 1 {
+        return;
+    }
+    let (mut best, mut dmax) = (a, 0.0);
+    for i in a + 1..b {
+        let d = line_distance(c[i], c[a], c[b]);
+        if d > dmax {
+            dmax = d;
+            best = i;
+        }
+    }
+    if dmax > eps {
+        simplify(c, a, best, eps, keep);
+        keep.push(best);
+        simplify(c, best, b, eps, keep);
+    }
+}
+
+/// DP on the wrapped chain from `a` through the end of the contour back to `b`.
+fn simplify_wrap(c: &[Point2<f64>], a: usize, b: usize, eps: f64, keep: &mut Vec<usize>) {
+    let n = c.len();
+    let chain: Vec<Point2<f64>> = (a..n).chain(0..=b).map(|i| c[i]).collect();
+    let mut sub = Vec::new();
+    simplify(&chain, 0, chain.len() - 1, eps, &mut sub);
+    keep.extend(sub.into_iter().map(|k| (a + k) % n));
+}
+
+fn line_distance(p: Point2<f64>, a: Point2<f64>, b: Point2<f64>) -> f64 {
+    let ab = b - a;
+    let len = ab.norm();
+    if len < 1e-12 {
+        return (p - a).norm();
+    }
+    (ab.x * (p.y - a.y) - ab.y * (p.x - a.x)).abs() / len
+}
+
+/// Signed area with y down: positive when the polygon runs clockwise on screen.
+pub fn signed_area(q: &[Point2<f64>]) -> f64 {
+    let n = q.len();
+    (0..n)
+        .map(|i| q[i].x * q[(i + 1) % n].y - q[(i + 1) % n].x * q[i].y)
+        .sum::<f64>()
+        / 2.0
+}
+
+/// The contour's quad, if it is one: four DP vertices, convex, sides long enough and away
+/// from the image border. `width`/`height` are the image size.
+pub fn fit_quad(
+    contour: &[Point2<f64>],
+    cfg: &QuadConfig,
+    scale: f64,
+    width: usize,
+    height: usize,
+) -> Option<[Point2<f64>; 4]> {
+    let perimeter = contour.len() as f64;
+    let eps = (perimeter * cfg.approx_rate).max(1.0);
+    let idx = approx_closed(contour, eps);
+    if idx.len() != 4 {
+        return None;
+    }
+    let mut q = [
+        contour[idx[0]],
+        contour[idx[1]],
+        contour[idx[2]],
+        contour[idx[3]],
+    ];
+    let area = signed_area(&q);
+    if area < 0.0 {
+        q.reverse();
+    }
+    // Convex: every turn has the same sign.
+    for i in 0..4 {
+        let (a, b, c) = (q[i], q[(i + 1) % 4], q[(i + 2) % 4]);
+        let cross = (b - a).x * (c - b).y - (b - a).y * (c - b).x;
+        if cross <= 0.0 {
+            return None;
+        }
+    }
+    // The contour runs through pixel centres half a pixel inside the true edge.
+    let min_side = (cfg.min_side_px / scale - 1.0).max(2.0) * 0.5;
+    let sides: Vec<f64> = (0..4).map(|i| (q[(i + 1) % 4] - q[i]).norm()).collect();
+    if sides.iter().any(|&s| s < min_side) {
+        return None;
+    }
+    let b = cfg.min_border_distance_px / scale;
+    if q.iter().any(|p| {
+        p.x < b || p.y < b || p.x > width as f64 - 1.0 - b || p.y > height as f64 - 1.0 - b
+    }) {
+        return None;
+    }
+    Some(q)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn square_contour(x0: f64, y0: f64, s: usize) -> Vec<Point2<f64>> {
+        let mut c = Vec::new();
+        for i in 0..s {
+            c.push(Point2::new(x0 + i as f64, y0));
+        }
+        for i in 0..s {
+            c.push(Point2::new(x0 + s as f64, y0 + i as f64));
+        }
+        for i in 0..s {
+            c.push(Point2::new(x0 + (s - i) as f64, y0 + s as f64));
+        }
+        for i in 0..s {
+            c.push(Point2::new(x0, y0 + (s - i) as f64));
+        }
+        c
+    }
+
+    #[test]
+    fn square_contour_gives_its_four_corners_clockwise() {
+        let c = square_contour(10.0, 20.0, 30);
+        let q = fit_quad(&c, &QuadConfig::default(), 1.0, 100, 100).unwrap();
+        assert!(signed_area(&q) > 0.0);
+        let mut xs: Vec<(f64, f64)> = q.iter().map(|p| (p.x, p.y)).collect();
+        xs.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        assert_eq!(
+            xs,
+            vec![(10.0, 20.0), (10.0, 50.0), (40.0, 20.0), (40.0, 50.0)]
+        );
+    }
+
+    #[test]
+    fn non_quads_and_border_quads_are_rejected() {
+        // A triangle.
+        let mut tri = Vec::new();
+        for i in 0..40 {
+            tri.push(Point2::new(i as f64, 0.0));
+        }
+        for i in 0..40 {
+            tri.push(Point2::new(40.0 - i as f64, i as f64));
+        }
+        for i in 0..40 {
+            tri.push(Point2::new(0.0, 40.0 - i as f64));
+        }
+        let shifted: Vec<_> = tri
+            .iter()
+            .map(|p| p + nalgebra::Vector2::new(5.0, 5.0))
+            .collect();
+        assert!(fit_quad(&shifted, &QuadConfig::default(), 1.0, 100, 100).is_none());
+        let c = square_contour(0.0, 20.0, 30);
+        assert!(
+            fit_quad(&c, &QuadConfig::default(), 1.0, 100, 100).is_none(),
+            "touches the border"
+        );
+        let small = square_contour(10.0, 10.0, 3);
+        assert!(
+            fit_quad(&small, &QuadConfig::default(), 1.0, 100, 100).is_none(),
+            "too small"
+        );
+    }
+}

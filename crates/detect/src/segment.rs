@@ -1,0 +1,273 @@
+//! Connected components of marked pixels (8-connected, union-find over runs) and the outer
+//! contour of each candidate component (Moore-neighbour tracing).
+
+use nalgebra::Point2;
+
+/// A horizontal run of marked pixels.
+#[derive(Clone, Copy)]
+struct Run {
+    y: u32,
+    x0: u32,
+    x1: u32, // exclusive
+}
+
+/// A component's bounding box and the pixel where its outer contour starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Component {
+    /// Smallest x.
+    pub x0: u32,
+    /// Smallest y.
+    pub y0: u32,
+    /// Largest x.
+    pub x1: u32,
+    /// Largest y.
+    pub y1: u32,
+    /// Topmost-leftmost pixel (on the outer boundary).
+    pub start: (u32, u32),
+    /// Number of pixels.
+    pub area: u32,
+}
+
+fn find(parent: &mut [u32], mut i: u32) -> u32 {
+    while parent[i as usize] != i {
+        let p = parent[i as usize];
+        parent[i as usize] = parent[p as usize];
+        i = p;
+    }
+    i
+}
+
+/// Components of `mask` (1 = marked) whose bounding box side lies in `[min_side, max_side]`.
+pub fn components(
+    mask: &[u8],
+    width: usize,
+    height: usize,
+    min_side: u32,
+    max_side: u32,
+) -> Vec<Component> {
+    let mut runs: Vec<Run> = Vec::new();
+    let mut row_start = Vec::with_capacity(height + 1);
+    for y in 0..height {
+        row_start.push(runs.len());
+        let row = &mask[y * width..(y + 1) * width];
+        let mut x = 0;
+        while x < width {
+            if row[x] != 0 {
+                let x0 = x;
+                while x < width && row[x] != 0 {
+                    x += 1;
+                }
+                runs.push(Run {
+                    y: y as u32,
+                    x0: x0 as u32,
+                    x1: x as u32,
+                });
+            } else {
+                x += 1;
+            }
+        }
+    }
+    row_start.push(runs.len());
+    let mut parent: Vec<u32> = (0..runs.len() as u32).collect();
+    for y in 1..height {
+        let (mut a, a_end) = (row_start[y - 1], row_start[y]);
+        let (mut b, b_end) = (row_start[y], row_start[y + 1]);
+        // Two runs touch (8-connected) when [x0-1, x1] ranges overlap.
+        while a < a_end && b < b_end {
+            let (ra, rb) = (runs[a], runs[b]);
+            if ra.x1 < rb.x0 {
+                a += 1;
+            } else if rb.x1 < ra.x0 {
+                b += 1;
+            } else {
+                let (pa, pb) = (find(&mut parent, a as u32), find(&mut parent, b as u32));
+                if pa != pb {
+                    // Keep the earlier run as root so that the root is the topmost-leftmost.
+                    let (lo, hi) = if pa < pb { (pa, pb) } else { (pb, pa) };
+                    parent[hi as usize] = lo;
+                }
+                if ra.x1 < rb.x1 {
+                    a += 1;
+                } else {
+                    b += 1;
+                }
+            }
+        }
+    }
+    let mut comp_of_root: Vec<u32> = vec![u32::MAX; runs.len()];
+    let mut comps: Vec<Component> = Vec::new();
+    for i in 0..runs.len() {
+        let root = find(&mut parent, i as u32) as usize;
+        let r = runs[i];
+        if comp_of_root[root] == u32::MAX {
+            comp_of_root[root] = comps.len() as u32;
+            let rr = runs[root];
+            comps.push(Component {
+                x0: r.x0,
+                y0: r.y,
+                x1: r.x1 - 1,
+                y1: r.y,
+                start: (rr.x0, rr.y),
+                area: 0,
+            });
+        }
+        let c = &mut comps[comp_of_root[root] as usize];
+        c.x0 = c.x0.min(r.x0);
+        c.x1 = c.x1.max(r.x1 - 1);
+        c.y1 = c.y1.max(r.y);
+        c.area += r.x1 - r.x0;
+    }
+    comps.retain(|c| {
+        let (w, h) = (c.x1 - c.x0 + 1, c.y1 - c.y0 + 1);
+        w.max(h) >= min_side && w.max(h) <= max_side
+    });
+    comps
+}
+
+/// Clockwise (on screen, y down) neighbour offsets starting east.
+const DIRS: [(i32, i32); 8] = [
+    (1, 0),
+    (1, 1),
+    (0, 1),
+    (-1, 1),
+    (-1, 0),
+    (-1, -1),
+    (0, -1),
+    (1, -1),
+];
+
+fn dir_of(dx: i32, dy: i32) -> usize {
+    DIRS.iter()
+        .position(|&d| d == (dx, dy))
+        .expect("a unit neighbour offset")
+}
+
+/// Traces the outer boundary of the component containing `start` (its topmost-leftmost
+/// pixel), clockwise on screen. Gives pixel centres; stops after `max_len` points (a contour
+/// that long is not a marker).
+pub fn trace_outer(
+    mask: &[u8],
+    width: usize,
+    height: usize,
+    start: (u32, u32),
+    max_len: usize,
+) -> Option<Vec<Point2<f64>>> {
+    let at = |x: i32, y: i32| {
+        x >= 0
+            && y >= 0
+            && (x as usize) < width
+            && (y as usize) < height
+            && mask[y as usize * width + x as usize] != 0
+    };
+    let s = (start.0 as i32, start.1 as i32);
+    let mut p = s;
+    let mut back = 4usize; // west of the start pixel is background
+    let mut out = vec![Point2::new(s.0 as f64, s.1 as f64)];
+    let mut first_move: Option<(usize, (i32, i32))> = None;
+    loop {
+        let mut moved = false;
+        for k in 1..=8 {
+            let d = (back + k) % 8;
+            let q = (p.0 + DIRS[d].0, p.1 + DIRS[d].1);
+            if at(q.0, q.1) {
+                let prev_d = (back + k - 1) % 8;
+                let prev = (p.0 + DIRS[prev_d].0, p.1 + DIRS[prev_d].1);
+                let new_back = dir_of(prev.0 - q.0, prev.1 - q.1);
+                match first_move {
+                    None => first_move = Some((d, q)),
+                    // Jacob's criterion: back at the start about to repeat the first step.
+                    Some((fd, fq)) if p == s && d == fd && q == fq => return Some(out),
+                    _ => {}
+                }
+                // The start is out[0]; later visits of it (a cut pixel) add nothing to a quad.
+                if q != s {
+                    out.push(Point2::new(q.0 as f64, q.1 as f64));
+                }
+                p = q;
+                back = new_back;
+                moved = true;
+                break;
+            }
+        }
+        if !moved {
+            return Some(out); // isolated pixel
+        }
+        if out.len() > max_len {
+            return None;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn square_mask(w: usize, x0: usize, y0: usize, s: usize) -> Vec<u8> {
+        let mut m = vec![0u8; w * w];
+        for y in y0..y0 + s {
+            for x in x0..x0 + s {
+                m[y * w + x] = 1;
+            }
+        }
+        m
+    }
+
+    #[test]
+    fn components_and_bounding_boxes() {
+        let mut m = square_mask(30, 2, 3, 5);
+        for y in 20..22 {
+            for x in 20..28 {
+                m[y * 30 + x] = 1;
+            }
+        }
+        // A diagonal neighbour joins (8-connectivity).
+        m[8 * 30 + 7] = 1;
+        let c = components(&m, 30, 30, 1, 100);
+        assert_eq!(c.len(), 2);
+        assert_eq!(
+            (c[0].x0, c[0].y0, c[0].x1, c[0].y1, c[0].area),
+            (2, 3, 7, 8, 26)
+        );
+        assert_eq!(c[0].start, (2, 3));
+        assert_eq!(components(&m, 30, 30, 7, 100).len(), 1);
+    }
+
+    #[test]
+    fn u_shape_root_is_topmost_leftmost() {
+        // Two prongs joined at the bottom: the right prong's run comes first in row 0 only if
+        // it is left; here the left prong is first, and the union must keep it as root.
+        let w = 10;
+        let mut m = vec![0u8; w * w];
+        for y in 0..5 {
+            m[y * w + 1] = 1;
+            m[y * w + 6] = 1;
+        }
+        for x in 1..7 {
+            m[5 * w + x] = 1;
+        }
+        let c = components(&m, w, w, 1, 100);
+        assert_eq!(c.len(), 1);
+        assert_eq!(c[0].start, (1, 0));
+    }
+
+    #[test]
+    fn square_contour_is_its_boundary_clockwise() {
+        let m = square_mask(20, 5, 5, 4);
+        let c = trace_outer(&m, 20, 20, (5, 5), 1000).unwrap();
+        assert_eq!(c.len(), 12, "{c:?}");
+        assert_eq!(c[0], Point2::new(5.0, 5.0));
+        assert_eq!(
+            c[1],
+            Point2::new(6.0, 5.0),
+            "first step goes east: clockwise on screen"
+        );
+        assert!(
+            c.iter()
+                .all(|p| p.x == 5.0 || p.x == 8.0 || p.y == 5.0 || p.y == 8.0)
+        );
+        let single = square_mask(20, 3, 3, 1);
+        assert_eq!(trace_outer(&single, 20, 20, (3, 3), 10).unwrap().len(), 1);
+        // Too long contours are abandoned.
+        assert!(trace_outer(&m, 20, 20, (5, 5), 5).is_none());
+    }
+}

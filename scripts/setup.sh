@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Installs what the default build and tests need beyond the Rust toolchain. Idempotent.
+# Today: nothing but a C/C++ compiler for openh264's bundled source (Debian: g++), which the
+# machine usually has. Optional features name their own packages in docs/video.md.
+set -euo pipefail
+need=()
+command -v c++ >/dev/null 2>&1 || need+=(g++)
+command -v make >/dev/null 2>&1 || need+=(make)
+if [ ${#need[@]} -gt 0 ]; then
+  if [ "$(id -u)" = 0 ]; then SUDO=""; else SUDO="sudo"; fi
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq "${need[@]}"
+fi
