@@ -1,20 +1,17 @@
 //! Sub-pixel corners as intersections of the four edge lines.
 //!
-//! Each edge is located along many short profiles across it. On a profile running from the
-//! black border (level `B`) out to the white surround (`W`), the normalised whiteness
-//! `w(s) = (I(s) − B) / (W − B)` of an ideal step at `e` integrates to `r_out − e` over
-//! `[−r_in, r_out]`, and any symmetric blur or the pixels' area sampling keep that integral, so
-//! `e = r_out − ∫w` is unbiased where a gradient peak or a 50 % crossing is not. A total
-//! least-squares line through the edge points of a side, with outliers dropped, gives the
-//! side; adjacent sides intersect at the corners.
+//! Each side's edge is fitted to the raw pixels of a band around it (no interpolation, so no
+//! interpolation bias): intensity `I = B + C·σ((n·p − ρ)/w)` with `σ` the logistic function,
+//! fitted by Levenberg-Marquardt over the line `(φ, ρ)`, the levels `B`, `C` and the edge width
+//! `w`. The pixels' area sampling and any symmetric blur make the profile symmetric about the
+//! true edge, so the fitted `ρ` is unbiased, and the levels come from the same fit rather than
+//! from samples that the marker's inner cells or a neighbour may brighten. Adjacent sides
+//! intersect at the corners.
 
-use nalgebra::{Point2, Vector2};
+use nalgebra::{Matrix5, Point2, Vector2, Vector5};
 use tagtrail_image::GrayImage;
 
 use crate::config::RefineConfig;
-
-/// Profile sampling step, px.
-const STEP: f64 = 0.25;
 
 /// Refines a clockwise (on screen) quad of a marker with `cells` cells per side. `None` when
 /// an edge cannot be measured or a corner would move implausibly far.
@@ -40,7 +37,11 @@ pub fn refine_corners(
             // Corner i joins the side ending at it (i-1) and the side starting at it (i).
             next[i] = intersect(lines[(i + 3) % 4], lines[i])?;
         }
+        let moved = (0..4).map(|i| (next[i] - q[i]).norm()).fold(0.0, f64::max);
         q = next;
+        if moved < 1e-3 {
+            break;
+        }
     }
     for i in 0..4 {
         if (q[i] - quad[i]).norm() > max_shift || !q[i].x.is_finite() || !q[i].y.is_finite() {
@@ -49,6 +50,9 @@ pub fn refine_corners(
     }
     Some(q)
 }
+
+/// Most pixels used per edge; longer edges are subsampled along their length.
+const MAX_EDGE_SAMPLES: usize = 1200;
 
 /// The edge line of side `a → b` as (point, unit direction).
 fn fit_edge(
@@ -67,86 +71,150 @@ fn fit_edge(
     // Clockwise on screen: the marker is to the right of a → b; n_out points away from it.
     let n_out = Vector2::new(d.y, -d.x);
     let cell = len / cells as f64;
+    // Half-width of the band: inside the black border ring and the quiet zone.
     let r = (0.45 * cell).clamp(1.0, cfg.max_profile_px);
-    // Black and white levels half a cell inside and outside the edge, away from both edges.
     let t0 = ((1.5 * r + 1.0) / len).clamp(0.05, 0.3);
-    let k = ((len * (1.0 - 2.0 * t0)).round() as usize).clamp(6, 60);
-    let mut pts: Vec<Point2<f64>> = Vec::with_capacity(k);
-    for j in 0..k {
-        let t = t0 + (1.0 - 2.0 * t0) * (j as f64 + 0.5) / k as f64;
-        let base = a + ab * t;
-        let level_off = (0.5 * cell).max(r + 0.5);
-        let black = img.sample_bilinear((base - n_out * level_off).x, (base - n_out * level_off).y);
-        let white = img.sample_bilinear((base + n_out * level_off).x, (base + n_out * level_off).y);
-        let contrast = white - black;
-        if contrast < 10.0 {
-            continue;
-        }
-        let steps = (2.0 * r / STEP).round() as usize;
-        let mut integral = 0.0;
-        let mut prev = None;
-        for s_i in 0..=steps {
-            let s = -r + s_i as f64 * STEP;
-            let p = base + n_out * s;
-            let w = ((img.sample_bilinear(p.x, p.y) - black) / contrast).clamp(-0.25, 1.25);
-            if let Some(pw) = prev {
-                integral += 0.5 * (pw + w) * STEP;
+    // Pixels of the band, from its bounding box.
+    let corners = [
+        a + ab * t0 - n_out * r,
+        a + ab * t0 + n_out * r,
+        a + ab * (1.0 - t0) - n_out * r,
+        a + ab * (1.0 - t0) + n_out * r,
+    ];
+    let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
+    for c in &corners {
+        x0 = x0.min(c.x);
+        y0 = y0.min(c.y);
+        x1 = x1.max(c.x);
+        y1 = y1.max(c.y);
+    }
+    let xs = (
+        x0.floor().max(0.0) as usize,
+        (x1.ceil() as usize).min(img.width().saturating_sub(1)),
+    );
+    let ys = (
+        y0.floor().max(0.0) as usize,
+        (y1.ceil() as usize).min(img.height().saturating_sub(1)),
+    );
+    let area = ((xs.1 + 1).saturating_sub(xs.0)) * ((ys.1 + 1).saturating_sub(ys.0));
+    let stride = (area / (MAX_EDGE_SAMPLES * 3)).max(1);
+    let mut samples: Vec<(Point2<f64>, f64)> = Vec::new();
+    let mut k = 0usize;
+    for y in ys.0..=ys.1 {
+        for x in xs.0..=xs.1 {
+            k += 1;
+            if k % stride != 0 {
+                continue;
             }
-            prev = Some(w);
-        }
-        // The profile ends at −r + steps·STEP, which rounding may put past r.
-        let e = -r + steps as f64 * STEP - integral;
-        if e.abs() < r {
-            pts.push(base + n_out * e);
+            let p = Point2::new(x as f64, y as f64);
+            let v = p - a;
+            let t = v.dot(&d) / len;
+            let s = v.dot(&n_out);
+            if t >= t0 && t <= 1.0 - t0 && s.abs() <= r {
+                samples.push((p, img.get(x, y) as f64));
+            }
         }
     }
-    if pts.len() < 4 {
+    if samples.len() < 8 {
         return None;
     }
-    let mut line = tls_line(&pts)?;
-    // Drop points far from the first fit (a neighbouring marker or clutter in a profile).
-    let res: Vec<f64> = pts.iter().map(|p| distance(*p, line)).collect();
-    let mut sorted = res.clone();
-    sorted.sort_by(f64::total_cmp);
-    let mad = sorted[sorted.len() / 2];
-    let keep: Vec<Point2<f64>> = pts
-        .iter()
-        .zip(&res)
-        .filter(|(_, r)| **r <= 3.0 * mad + 0.05)
-        .map(|(p, _)| *p)
-        .collect();
-    if keep.len() >= 4 && keep.len() < pts.len() {
-        line = tls_line(&keep)?;
+    let phi0 = n_out.y.atan2(n_out.x);
+    let rho0 = n_out.dot(&a.coords);
+    let (phi, rho) = fit_logistic_edge(&samples, phi0, rho0, r)?;
+    let n = Vector2::new(phi.cos(), phi.sin());
+    let mut dir = Vector2::new(-n.y, n.x);
+    if dir.dot(&d) < 0.0 {
+        dir = -dir;
     }
-    // Keep the side's direction (a → b) so that corner indexing stays put.
-    if line.1.dot(&d) < 0.0 {
-        line.1 = -line.1;
-    }
-    Some(line)
+    Some((Point2::from(n * rho), dir))
 }
 
-/// Total least-squares line: centroid and principal direction.
-fn tls_line(pts: &[Point2<f64>]) -> Option<(Point2<f64>, Vector2<f64>)> {
-    let n = pts.len() as f64;
-    let c = pts.iter().fold(Vector2::zeros(), |a, p| a + p.coords) / n;
-    let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
-    for p in pts {
-        let v = p.coords - c;
-        sxx += v.x * v.x;
-        sxy += v.x * v.y;
-        syy += v.y * v.y;
-    }
-    // Angle of the principal axis of the 2x2 scatter matrix.
-    let theta = 0.5 * (2.0 * sxy).atan2(sxx - syy);
-    let dir = Vector2::new(theta.cos(), theta.sin());
-    dir.iter()
-        .all(|v| v.is_finite())
-        .then_some((Point2::from(c), dir))
+#[inline]
+fn logistic(z: f64) -> f64 {
+    1.0 / (1.0 + (-z).exp())
 }
 
-fn distance(p: Point2<f64>, (c, d): (Point2<f64>, Vector2<f64>)) -> f64 {
-    let v = p - c;
-    (v.x * d.y - v.y * d.x).abs()
+/// Levenberg-Marquardt on `I = B + C·logistic((n(φ)·p − ρ)/w)`; returns `(φ, ρ)`.
+fn fit_logistic_edge(
+    samples: &[(Point2<f64>, f64)],
+    phi0: f64,
+    rho0: f64,
+    r: f64,
+) -> Option<(f64, f64)> {
+    let mut vals: Vec<f64> = samples.iter().map(|s| s.1).collect();
+    vals.sort_by(f64::total_cmp);
+    let lo = vals[vals.len() / 10];
+    let hi = vals[vals.len() * 9 / 10];
+    if hi - lo < 10.0 {
+        return None;
+    }
+    // x = [φ, ρ, B, C, w]
+    let mut x = Vector5::new(phi0, rho0, lo, hi - lo, 0.6);
+    let cost = |x: &Vector5<f64>| -> f64 {
+        let n = Vector2::new(x[0].cos(), x[0].sin());
+        samples
+            .iter()
+            .map(|(p, v)| {
+                let m = x[2] + x[3] * logistic((n.dot(&p.coords) - x[1]) / x[4]);
+                (m - v) * (m - v)
+            })
+            .sum()
+    };
+    let mut c = cost(&x);
+    let mut lambda = 1e-3;
+    for _ in 0..30 {
+        let n = Vector2::new(x[0].cos(), x[0].sin());
+        let dn = Vector2::new(-x[0].sin(), x[0].cos());
+        let mut jtj = Matrix5::<f64>::zeros();
+        let mut jtr = Vector5::<f64>::zeros();
+        for (p, v) in samples {
+            let s = n.dot(&p.coords) - x[1];
+            let z = s / x[4];
+            let l = logistic(z);
+            let dl = l * (1.0 - l);
+            let res = x[2] + x[3] * l - v;
+            let g = x[3] * dl / x[4];
+            let j = Vector5::new(g * dn.dot(&p.coords), -g, 1.0, l, -x[3] * dl * z / x[4]);
+            jtj += j * j.transpose();
+            jtr += j * res;
+        }
+        let mut improved = false;
+        for _ in 0..8 {
+            let mut a = jtj;
+            for i in 0..5 {
+                a[(i, i)] *= 1.0 + lambda;
+                a[(i, i)] += 1e-12;
+            }
+            let Some(step) = a.lu().solve(&jtr) else {
+                break;
+            };
+            let mut xn = x - step;
+            xn[4] = xn[4].clamp(0.05, r.max(0.5));
+            let cn = cost(&xn);
+            if cn < c {
+                let done = step[1].abs() < 1e-6 && step[0].abs() < 1e-8;
+                x = xn;
+                c = cn;
+                lambda = (lambda * 0.3).max(1e-9);
+                improved = true;
+                if done {
+                    return valid(&x, rho0, r);
+                }
+                break;
+            }
+            lambda *= 10.0;
+        }
+        if !improved {
+            break;
+        }
+    }
+    valid(&x, rho0, r)
+}
+
+fn valid(x: &Vector5<f64>, rho0: f64, r: f64) -> Option<(f64, f64)> {
+    // The edge must stay inside the band, with black inside and white outside.
+    (x.iter().all(|v| v.is_finite()) && (x[1] - rho0).abs() <= r && x[3] > 5.0)
+        .then_some((x[0], x[1]))
 }
 
 fn intersect(
