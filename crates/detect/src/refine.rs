@@ -118,15 +118,19 @@ fn fit_edge(
     if samples.len() < 8 {
         return None;
     }
+    // Coordinates relative to the side's midpoint keep φ and ρ decoupled.
+    let mid = a + ab * 0.5;
+    for s in &mut samples {
+        s.0 = Point2::from(s.0 - mid);
+    }
     let phi0 = n_out.y.atan2(n_out.x);
-    let rho0 = n_out.dot(&a.coords);
-    let (phi, rho) = fit_logistic_edge(&samples, phi0, rho0, r)?;
+    let (phi, rho) = fit_logistic_edge(&samples, phi0, r)?;
     let n = Vector2::new(phi.cos(), phi.sin());
     let mut dir = Vector2::new(-n.y, n.x);
     if dir.dot(&d) < 0.0 {
         dir = -dir;
     }
-    Some((Point2::from(n * rho), dir))
+    Some((mid + n * rho, dir))
 }
 
 #[inline]
@@ -138,7 +142,6 @@ fn logistic(z: f64) -> f64 {
 fn fit_logistic_edge(
     samples: &[(Point2<f64>, f64)],
     phi0: f64,
-    rho0: f64,
     r: f64,
 ) -> Option<(f64, f64)> {
     let mut vals: Vec<f64> = samples.iter().map(|s| s.1).collect();
@@ -149,7 +152,7 @@ fn fit_logistic_edge(
         return None;
     }
     // x = [φ, ρ, B, C, w]
-    let mut x = Vector5::new(phi0, rho0, lo, hi - lo, 0.6);
+    let mut x = Vector5::new(phi0, 0.0, lo, hi - lo, 0.6);
     let cost = |x: &Vector5<f64>| -> f64 {
         let n = Vector2::new(x[0].cos(), x[0].sin());
         samples
@@ -189,7 +192,8 @@ fn fit_logistic_edge(
                 break;
             };
             let mut xn = x - step;
-            xn[4] = xn[4].clamp(0.05, r.max(0.5));
+            // Area sampling alone blurs an edge to about this logistic width.
+            xn[4] = xn[4].clamp(0.15, r.max(0.5));
             let cn = cost(&xn);
             if cn < c {
                 let done = step[1].abs() < 1e-6 && step[0].abs() < 1e-8;
@@ -198,7 +202,7 @@ fn fit_logistic_edge(
                 lambda = (lambda * 0.3).max(1e-9);
                 improved = true;
                 if done {
-                    return valid(&x, rho0, r);
+                    return valid(&x, r);
                 }
                 break;
             }
@@ -208,12 +212,12 @@ fn fit_logistic_edge(
             break;
         }
     }
-    valid(&x, rho0, r)
+    valid(&x, r)
 }
 
-fn valid(x: &Vector5<f64>, rho0: f64, r: f64) -> Option<(f64, f64)> {
+fn valid(x: &Vector5<f64>, r: f64) -> Option<(f64, f64)> {
     // The edge must stay inside the band, with black inside and white outside.
-    (x.iter().all(|v| v.is_finite()) && (x[1] - rho0).abs() <= r && x[3] > 5.0)
+    (x.iter().all(|v| v.is_finite()) && x[1].abs() <= r && x[3] > 5.0)
         .then_some((x[0], x[1]))
 }
 

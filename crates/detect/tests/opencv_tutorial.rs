@@ -74,10 +74,12 @@ fn every_ground_truth_marker_is_found_and_nothing_else() {
             "{file}: extra detections {:?}",
             found.iter().map(|d| d.id).collect::<Vec<_>>()
         );
+        let refined = found.iter().filter(|d| d.refined).count();
         eprintln!(
-            "{file}: {} markers, worst corner difference from OpenCV's rounded output {worst:.2} px",
+            "{file}: {} markers ({refined} refined), worst corner difference from OpenCV's rounded output {worst:.2} px",
             markers.len()
         );
+        assert!(refined * 10 >= found.len() * 9, "{file}: only {refined} of {} markers refined", found.len());
         checked += 1;
     }
     assert_eq!(checked, 4);
