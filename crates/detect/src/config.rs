@@ -85,19 +85,23 @@ impl Default for DecodeConfig {
 pub struct RefineConfig {
     /// Refine at all. Default true.
     pub enabled: bool,
-    /// Edge-fit iterations. Default 3.
+    /// Rounds of edge fits (each re-centres the bands on the last corners). Default 2.
     pub iterations: usize,
     /// Longest half-profile across an edge, px; it also never exceeds 45% of a cell.
     /// Default 5.
     pub max_profile_px: f64,
+    /// How far the edge band reaches into the white surround, in cells (printed markers keep
+    /// at least one cell of quiet zone). Default 0.8.
+    pub outer_band_cells: f64,
 }
 
 impl Default for RefineConfig {
     fn default() -> Self {
         RefineConfig {
             enabled: true,
-            iterations: 3,
+            iterations: 2,
             max_profile_px: 5.0,
+            outer_band_cells: 0.8,
         }
     }
 }
@@ -159,6 +163,8 @@ impl DetectConfig {
     }
 
     /// Checks every field once; the detector never rewrites its config afterwards.
+    // `!(v >= lo)` on purpose: NaN must fail every check.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     pub fn validate(&self) -> Result<(), DetectError> {
         let bad = |field, expected, value: String| {
             Err(DetectError::Config {
@@ -243,6 +249,13 @@ impl DetectConfig {
                 "refine.max_profile_px",
                 "in [1, 50]",
                 self.refine.max_profile_px.to_string(),
+            );
+        }
+        if !(self.refine.outer_band_cells >= 0.3 && self.refine.outer_band_cells <= 3.0) {
+            return bad(
+                "refine.outer_band_cells",
+                "in [0.3, 3]",
+                self.refine.outer_band_cells.to_string(),
             );
         }
         if !(1..=8).contains(&self.segmentation_downscale) {

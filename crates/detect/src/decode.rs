@@ -22,7 +22,7 @@ pub fn sample_cells(img: &GrayImage, quad: &[Point2<f64>; 4], m: usize) -> Optio
         Point2::new(mf, mf),
         Point2::new(0.0, mf),
     ];
-    let h = Homography::estimate(&square, quad).ok()?;
+    let h = Homography::from_4_points(&square, quad).ok()?;
     let mut out = Vec::with_capacity(m * m);
     for r in 0..m {
         for c in 0..m {

@@ -291,13 +291,11 @@ mod tests {
             let d = det.detect(&img);
             assert_eq!(d.len(), 1, "rotation {rot}");
             assert_eq!(d[0].id, 23);
-            for i in 0..4 {
-                let e = (d[0].corners[i] - truth[i]).norm();
+            for (i, (got, want)) in d[0].corners.iter().zip(&truth).enumerate() {
+                let e = (got - want).norm();
                 assert!(
                     e < 0.05,
-                    "rotation {rot} corner {i}: {:?} vs {:?} ({e:.3} px)",
-                    d[0].corners[i],
-                    truth[i]
+                    "rotation {rot} corner {i}: {got:?} vs {want:?} ({e:.3} px)"
                 );
             }
         }

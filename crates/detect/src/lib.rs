@@ -15,6 +15,8 @@ pub mod decode;
 pub mod detector;
 /// Errors.
 pub mod error;
+/// Annotated pictures of detections.
+pub mod overlay;
 /// Polygon approximation of contours and quad filters.
 pub mod quad;
 /// Sub-pixel corners from straight-edge fits.

@@ -39,7 +39,7 @@ pub fn refine_corners(
         }
         let moved = (0..4).map(|i| (next[i] - q[i]).norm()).fold(0.0, f64::max);
         q = next;
-        if moved < 1e-3 {
+        if moved < 0.005 {
             break;
         }
     }
@@ -52,7 +52,7 @@ pub fn refine_corners(
 }
 
 /// Most pixels used per edge; longer edges are subsampled along their length.
-const MAX_EDGE_SAMPLES: usize = 1200;
+const MAX_EDGE_SAMPLES: usize = 400;
 
 /// The edge line of side `a → b` as (point, unit direction).
 fn fit_edge(
@@ -71,8 +71,14 @@ fn fit_edge(
     // Clockwise on screen: the marker is to the right of a → b; n_out points away from it.
     let n_out = Vector2::new(d.y, -d.x);
     let cell = len / cells as f64;
-    // Half-width of the band: inside the black border ring and the quiet zone.
-    let r = (0.45 * cell).clamp(1.0, cfg.max_profile_px);
+    // The band reaches into the black border ring (less than half a cell, so the inner white
+    // cells stay out) and further out into the white quiet zone, so that both levels are seen
+    // even for markers a few pixels per cell.
+    let r_in = (0.45 * cell).clamp(1.0, cfg.max_profile_px);
+    let r_out = (cfg.outer_band_cells * cell)
+        .clamp(1.5, cfg.max_profile_px)
+        .max(r_in);
+    let r = r_out;
     let t0 = ((1.5 * r + 1.0) / len).clamp(0.05, 0.3);
     // Pixels of the band, from its bounding box.
     let corners = [
@@ -103,14 +109,14 @@ fn fit_edge(
     for y in ys.0..=ys.1 {
         for x in xs.0..=xs.1 {
             k += 1;
-            if k % stride != 0 {
+            if !k.is_multiple_of(stride) {
                 continue;
             }
             let p = Point2::new(x as f64, y as f64);
             let v = p - a;
             let t = v.dot(&d) / len;
             let s = v.dot(&n_out);
-            if t >= t0 && t <= 1.0 - t0 && s.abs() <= r {
+            if t >= t0 && t <= 1.0 - t0 && s >= -r_in && s <= r_out {
                 samples.push((p, img.get(x, y) as f64));
             }
         }
@@ -124,7 +130,7 @@ fn fit_edge(
         s.0 = Point2::from(s.0 - mid);
     }
     let phi0 = n_out.y.atan2(n_out.x);
-    let (phi, rho) = fit_logistic_edge(&samples, phi0, r)?;
+    let (phi, rho) = fit_logistic_edge(&samples, phi0, r_in, r_out)?;
     let n = Vector2::new(phi.cos(), phi.sin());
     let mut dir = Vector2::new(-n.y, n.x);
     if dir.dot(&d) < 0.0 {
@@ -142,7 +148,8 @@ fn logistic(z: f64) -> f64 {
 fn fit_logistic_edge(
     samples: &[(Point2<f64>, f64)],
     phi0: f64,
-    r: f64,
+    r_in: f64,
+    r_out: f64,
 ) -> Option<(f64, f64)> {
     let mut vals: Vec<f64> = samples.iter().map(|s| s.1).collect();
     vals.sort_by(f64::total_cmp);
@@ -165,7 +172,7 @@ fn fit_logistic_edge(
     };
     let mut c = cost(&x);
     let mut lambda = 1e-3;
-    for _ in 0..30 {
+    for _ in 0..15 {
         let n = Vector2::new(x[0].cos(), x[0].sin());
         let dn = Vector2::new(-x[0].sin(), x[0].cos());
         let mut jtj = Matrix5::<f64>::zeros();
@@ -193,16 +200,17 @@ fn fit_logistic_edge(
             };
             let mut xn = x - step;
             // Area sampling alone blurs an edge to about this logistic width.
-            xn[4] = xn[4].clamp(0.15, r.max(0.5));
+            xn[4] = xn[4].clamp(0.15, r_out.max(0.5));
+            xn[3] = xn[3].clamp(1.0, 2.0 * (hi - lo) + 20.0);
             let cn = cost(&xn);
             if cn < c {
-                let done = step[1].abs() < 1e-6 && step[0].abs() < 1e-8;
+                let done = (step[1].abs() < 1e-4 && step[0].abs() < 1e-6) || c - cn < 1e-9 * c;
                 x = xn;
                 c = cn;
                 lambda = (lambda * 0.3).max(1e-9);
                 improved = true;
                 if done {
-                    return valid(&x, r);
+                    return valid(&x, r_in, r_out);
                 }
                 break;
             }
@@ -212,12 +220,12 @@ fn fit_logistic_edge(
             break;
         }
     }
-    valid(&x, r)
+    valid(&x, r_in, r_out)
 }
 
-fn valid(x: &Vector5<f64>, r: f64) -> Option<(f64, f64)> {
+fn valid(x: &Vector5<f64>, r_in: f64, r_out: f64) -> Option<(f64, f64)> {
     // The edge must stay inside the band, with black inside and white outside.
-    (x.iter().all(|v| v.is_finite()) && x[1].abs() <= r && x[3] > 5.0)
+    (x.iter().all(|v| v.is_finite()) && x[1] >= -r_in && x[1] <= r_out && x[3] > 5.0)
         .then_some((x[0], x[1]))
 }
 

@@ -79,7 +79,11 @@ fn every_ground_truth_marker_is_found_and_nothing_else() {
             "{file}: {} markers ({refined} refined), worst corner difference from OpenCV's rounded output {worst:.2} px",
             markers.len()
         );
-        assert!(refined * 10 >= found.len() * 9, "{file}: only {refined} of {} markers refined", found.len());
+        assert!(
+            refined * 10 >= found.len() * 9,
+            "{file}: only {refined} of {} markers refined",
+            found.len()
+        );
         checked += 1;
     }
     assert_eq!(checked, 4);

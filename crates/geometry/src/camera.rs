@@ -249,7 +249,8 @@ impl CameraModel {
     /// camera (or, for fisheye, beyond 90° off axis) where the model is not defined.
     pub fn project(&self, p_camera: &Point3<f64>) -> Option<Point2<f64>> {
         let (x, y, z) = (p_camera.x, p_camera.y, p_camera.z);
-        if !(z > 0.0) {
+        // Written so that NaN is rejected too.
+        if z.is_nan() || z <= 0.0 {
             return None;
         }
         let xn = Point2::new(x / z, y / z);

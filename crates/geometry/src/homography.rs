@@ -55,6 +55,36 @@ impl Homography {
         Ok(Homography(m / scale))
     }
 
+    /// The exact homography through four point pairs (an 8x8 linear solve: much cheaper than
+    /// [`estimate`](Self::estimate) in hot loops). Errors when three points are collinear.
+    pub fn from_4_points(
+        src: &[Point2<f64>; 4],
+        dst: &[Point2<f64>; 4],
+    ) -> Result<Self, GeometryError> {
+        let mut a = nalgebra::SMatrix::<f64, 8, 8>::zeros();
+        let mut b = nalgebra::SVector::<f64, 8>::zeros();
+        for i in 0..4 {
+            let (x, y, u, v) = (src[i].x, src[i].y, dst[i].x, dst[i].y);
+            let r = 2 * i;
+            a.row_mut(r)
+                .copy_from_slice(&[x, y, 1.0, 0.0, 0.0, 0.0, -u * x, -u * y]);
+            a.row_mut(r + 1)
+                .copy_from_slice(&[0.0, 0.0, 0.0, x, y, 1.0, -v * x, -v * y]);
+            b[r] = u;
+            b[r + 1] = v;
+        }
+        let h = a.lu().solve(&b).ok_or(GeometryError::Degenerate(
+            "three of the four points are collinear",
+        ))?;
+        let m = Matrix3::new(h[0], h[1], h[2], h[3], h[4], h[5], h[6], h[7], 1.0);
+        if !m.iter().all(|v| v.is_finite()) || m.determinant().abs() < 1e-12 * m.norm().powi(3) {
+            return Err(GeometryError::Degenerate(
+                "three of the four points are collinear",
+            ));
+        }
+        Ok(Homography(m))
+    }
+
     /// Maps a point; `None` if it goes to infinity.
     pub fn apply(&self, p: &Point2<f64>) -> Option<Point2<f64>> {
         let v = self.0 * Vector3::new(p.x, p.y, 1.0);
@@ -75,7 +105,7 @@ fn normalize(p: &[Point2<f64>]) -> Result<(Matrix3<f64>, Vec<Point2<f64>>), Geom
         .fold(nalgebra::Vector2::zeros(), |a, q| a + q.coords)
         / n;
     let mean = p.iter().map(|q| (q.coords - c).norm()).sum::<f64>() / n;
-    if !(mean > 1e-300) || !mean.is_finite() {
+    if !mean.is_finite() || mean <= 1e-300 {
         return Err(GeometryError::Degenerate(
             "points coincide or are not finite",
         ));
@@ -116,6 +146,34 @@ mod tests {
                 prop_assert!((h.apply(s).unwrap() - t).norm() < 1e-8);
             }
         }
+    }
+
+    #[test]
+    fn four_point_solve_matches_the_dlt() {
+        let src = [
+            Point2::new(0.0, 0.0),
+            Point2::new(8.0, 0.0),
+            Point2::new(8.0, 8.0),
+            Point2::new(0.0, 8.0),
+        ];
+        let dst = [
+            Point2::new(10.3, 20.1),
+            Point2::new(52.0, 18.7),
+            Point2::new(55.2, 61.9),
+            Point2::new(8.8, 58.0),
+        ];
+        let a = Homography::from_4_points(&src, &dst).unwrap();
+        let b = Homography::estimate(&src, &dst).unwrap();
+        for p in [Point2::new(4.0, 4.0), Point2::new(1.5, 7.0)] {
+            assert!((a.apply(&p).unwrap() - b.apply(&p).unwrap()).norm() < 1e-9);
+        }
+        let line = [
+            Point2::new(0.0, 0.0),
+            Point2::new(1.0, 1.0),
+            Point2::new(2.0, 2.0),
+            Point2::new(0.0, 5.0),
+        ];
+        assert!(Homography::from_4_points(&line, &dst).is_err());
     }
 
     #[test]

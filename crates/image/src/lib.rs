@@ -2,6 +2,9 @@
 //! `tagtrail-io`; algorithm crates take these types and never touch files.
 #![deny(missing_docs)]
 
+/// Overlays: lines, dots and text for annotated pictures.
+pub mod draw;
+
 use thiserror::Error;
 
 /// Why a buffer cannot become an image.

@@ -190,8 +190,8 @@ mod tests {
         };
         let f = read_camera(&p, None).unwrap();
         assert_eq!((f.camera.width, f.camera.height), (640, 480));
-        assert!((f.camera.fx - 5.3591573396163199e+02).abs() < 1e-9);
-        assert!((f.camera.cy - 2.3557082909788173e+02).abs() < 1e-9);
+        assert!((f.camera.fx - 535.915_733_961_632).abs() < 1e-9);
+        assert!((f.camera.cy - 235.570_829_097_881_7).abs() < 1e-9);
         assert_eq!(
             f.camera.distortion.coefficients()[4],
             2.3839153080878486e-01

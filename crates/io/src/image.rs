@@ -25,7 +25,17 @@ pub fn load_rgb(path: &Path) -> Result<RgbImage, IoError> {
 
 fn decode(path: &Path) -> Result<image::DynamicImage, IoError> {
     let bytes = std::fs::read(path).map_err(|e| IoError::file(path, e))?;
-    image::load_from_memory(&bytes)
+    let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes))
+        .with_guessed_format()
+        .map_err(|e| IoError::file(path, e))?;
+    // Arena artwork is ~14k px square (~600 MB as RGBA): allow large images, not absurd ones.
+    let mut limits = image::Limits::default();
+    limits.max_alloc = Some(4 << 30);
+    limits.max_image_width = Some(65_536);
+    limits.max_image_height = Some(65_536);
+    reader.limits(limits);
+    reader
+        .decode()
         .map_err(|e| IoError::format(path, format!("cannot decode image: {e}")))
 }
 

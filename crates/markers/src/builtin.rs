@@ -202,7 +202,7 @@ pub fn import_eyantra_ideal(
             continue;
         }
         let f: Vec<&str> = line
-            .split(|c: char| c == '\t' || c == ',' || c == ' ')
+            .split(['\t', ',', ' '])
             .filter(|s| !s.is_empty())
             .collect();
         let bad = |what: &str| {

@@ -284,7 +284,7 @@ impl Layout {
                     0,
                 ));
             }
-            if !(g.separation >= 0.0) {
+            if g.separation.is_nan() || g.separation < 0.0 {
                 return Err(MarkersError::invalid(
                     "grid separation",
                     ">= 0",
@@ -416,10 +416,10 @@ impl CharucoSpec {
     /// True when square (x, y), counted from the top-left, is white and holds a marker
     /// (OpenCV ≥ 4.6: `(x + y)` odd; legacy pattern with an even row count: even).
     pub fn has_marker(&self, x: usize, y: usize) -> bool {
-        if self.legacy && self.squares_y % 2 == 0 {
-            (x + y) % 2 == 0
+        if self.legacy && self.squares_y.is_multiple_of(2) {
+            (x + y).is_multiple_of(2)
         } else {
-            (x + y) % 2 == 1
+            !(x + y).is_multiple_of(2)
         }
     }
 

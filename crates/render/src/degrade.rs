@@ -1,0 +1,280 @@
+//! What a real camera does to the signal, in the order it happens: optical blur (Gaussian),
+//! motion blur (a line kernel), sensor noise (read noise plus shot noise), 8-bit quantisation,
+//! and optionally JPEG compression. Noise is drawn from `Rng::fork(frame_seed, row)`, so an
+//! image is the same whether its rows run on one thread or many.
+
+use serde::{Deserialize, Serialize};
+use tagtrail_geometry::Rng;
+use tagtrail_image::GrayImage;
+
+use crate::buffer::{FloatImage, each_row};
+use crate::error::{RenderError, non_negative, within};
+
+/// Degradations after lighting; all off by default.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct Degradations {
+    /// Standard deviation of the Gaussian lens/defocus blur, pixels (0 = none).
+    #[serde(default)]
+    pub blur_sigma: f64,
+    /// Length of the motion-blur streak, pixels (0 = none).
+    #[serde(default)]
+    pub motion_length: f64,
+    /// Direction of the streak, radians from the image's +x towards +y.
+    #[serde(default)]
+    pub motion_angle: f64,
+    /// Standard deviation of the signal-independent (read) noise, DN.
+    #[serde(default)]
+    pub noise_sigma: f64,
+    /// Shot noise: the variance added per DN of signal (`σ² = noise_sigma² + shot_noise·DN`;
+    /// the inverse of the electrons per DN).
+    #[serde(default)]
+    pub shot_noise: f64,
+    /// JPEG quality 1..=100 of a compression round trip (none when absent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub jpeg_quality: Option<u8>,
+}
+
+/// Largest blur accepted, pixels: kernels beyond this are not a camera any more.
+const MAX_BLUR: f64 = 100.0;
+
+impl Degradations {
+    /// Checks ranges.
+    pub fn validate(&self) -> Result<(), RenderError> {
+        within("degradations.blur_sigma", self.blur_sigma, 0.0, MAX_BLUR)?;
+        within(
+            "degradations.motion_length",
+            self.motion_length,
+            0.0,
+            MAX_BLUR,
+        )?;
+        if !self.motion_angle.is_finite() {
+            return Err(RenderError::invalid(
+                "degradations.motion_angle",
+                "finite",
+                self.motion_angle,
+            ));
+        }
+        non_negative("degradations.noise_sigma", self.noise_sigma)?;
+        non_negative("degradations.shot_noise", self.shot_noise)?;
+        if let Some(q) = self.jpeg_quality
+            && !(1..=100).contains(&q)
+        {
+            return Err(RenderError::invalid(
+                "degradations.jpeg_quality",
+                "in 1..=100",
+                q,
+            ));
+        }
+        Ok(())
+    }
+
+    /// Applies everything to a linear signal (DN) and returns the 8-bit image.
+    pub fn apply(
+        &self,
+        img: FloatImage,
+        frame_seed: u64,
+        parallel: bool,
+    ) -> Result<GrayImage, RenderError> {
+        let mut img = img;
+        if self.blur_sigma > 0.0 {
+            img = gaussian_blur(&img, self.blur_sigma, parallel);
+        }
+        if self.motion_length > 0.0 {
+            img = motion_blur(&img, self.motion_length, self.motion_angle, parallel);
+        }
+        if self.noise_sigma > 0.0 || self.shot_noise > 0.0 {
+            add_noise(
+                &mut img,
+                self.noise_sigma,
+                self.shot_noise,
+                frame_seed,
+                parallel,
+            );
+        }
+        let gray = img.to_gray();
+        match self.jpeg_quality {
+            Some(q) => jpeg_round_trip(&gray, q),
+            None => Ok(gray),
+        }
+    }
+}
+
+/// Normalised Gaussian weights for offsets `-r..=r`, `r = ⌈3σ⌉`.
+fn gaussian_kernel(sigma: f64) -> Vec<f32> {
+    let r = (3.0 * sigma).ceil().max(1.0) as i64;
+    let w: Vec<f64> = (-r..=r)
+        .map(|k| (-(k * k) as f64 / (2.0 * sigma * sigma)).exp())
+        .collect();
+    let sum: f64 = w.iter().sum();
+    w.iter().map(|v| (v / sum) as f32).collect()
+}
+
+/// Separable Gaussian blur, edges clamped.
+pub(crate) fn gaussian_blur(img: &FloatImage, sigma: f64, parallel: bool) -> FloatImage {
+    let k = gaussian_kernel(sigma);
+    let r = (k.len() / 2) as i64;
+    let (w, h) = (img.width, img.height);
+    let mut tmp = FloatImage::filled(w, h, 0.0);
+    each_row(&mut tmp.data, w, parallel, |y, row| {
+        let src = &img.data[y * w..(y + 1) * w];
+        for (x, out) in row.iter_mut().enumerate() {
+            let mut acc = 0.0f32;
+            for (j, wk) in k.iter().enumerate() {
+                let sx = (x as i64 + j as i64 - r).clamp(0, w as i64 - 1) as usize;
+                acc += wk * src[sx];
+            }
+            *out = acc;
+        }
+    });
+    let mut out = FloatImage::filled(w, h, 0.0);
+    each_row(&mut out.data, w, parallel, |y, row| {
+        for (j, wk) in k.iter().enumerate() {
+            let sy = (y as i64 + j as i64 - r).clamp(0, h as i64 - 1) as usize;
+            let src = &tmp.data[sy * w..(sy + 1) * w];
+            for (o, s) in row.iter_mut().zip(src) {
+                *o += wk * s;
+            }
+        }
+    });
+    out
+}
+
+/// The mean along a streak of `length` px through each pixel, sampled every half pixel
+/// with bilinear interpolation (edges clamped).
+pub(crate) fn motion_blur(img: &FloatImage, length: f64, angle: f64, parallel: bool) -> FloatImage {
+    let steps = (2.0 * length).ceil().max(1.0) as usize + 1;
+    let (s, c) = angle.sin_cos();
+    let offsets: Vec<(f64, f64)> = (0..steps)
+        .map(|k| {
+            let t = (k as f64 / (steps - 1) as f64 - 0.5) * length;
+            (t * c, t * s)
+        })
+        .collect();
+    let (w, h) = (img.width, img.height);
+    let sample = |x: f64, y: f64| -> f32 {
+        let x = x.clamp(0.0, (w - 1) as f64);
+        let y = y.clamp(0.0, (h - 1) as f64);
+        let (x0, y0) = (x.floor() as usize, y.floor() as usize);
+        let (x1, y1) = ((x0 + 1).min(w - 1), (y0 + 1).min(h - 1));
+        let (fx, fy) = ((x - x0 as f64) as f32, (y - y0 as f64) as f32);
+        let g = |x: usize, y: usize| img.data[y * w + x];
+        let top = g(x0, y0) * (1.0 - fx) + g(x1, y0) * fx;
+        let bottom = g(x0, y1) * (1.0 - fx) + g(x1, y1) * fx;
+        top * (1.0 - fy) + bottom * fy
+    };
+    let mut out = FloatImage::filled(w, h, 0.0);
+    let norm = 1.0 / steps as f32;
+    each_row(&mut out.data, w, parallel, |y, row| {
+        for (x, o) in row.iter_mut().enumerate() {
+            let acc: f32 = offsets
+                .iter()
+                .map(|&(dx, dy)| sample(x as f64 + dx, y as f64 + dy))
+                .sum();
+            *o = acc * norm;
+        }
+    });
+    out
+}
+
+/// Gaussian read noise plus signal-dependent shot noise (Gaussian approximation of Poisson).
+fn add_noise(img: &mut FloatImage, sigma: f64, shot: f64, frame_seed: u64, parallel: bool) {
+    let w = img.width;
+    each_row(&mut img.data, w, parallel, |y, row| {
+        let mut rng = Rng::fork(frame_seed, y as u64);
+        for v in row.iter_mut() {
+            let var = sigma * sigma + shot * (*v as f64).max(0.0);
+            *v += (var.sqrt() * rng.normal()) as f32;
+        }
+    });
+}
+
+/// Encodes and decodes the image as a baseline JPEG in memory.
+pub(crate) fn jpeg_round_trip(img: &GrayImage, quality: u8) -> Result<GrayImage, RenderError> {
+    let mut bytes = Vec::new();
+    image::codecs::jpeg::JpegEncoder::new_with_quality(&mut bytes, quality)
+        .encode(
+            img.as_bytes(),
+            img.width() as u32,
+            img.height() as u32,
+            image::ExtendedColorType::L8,
+        )
+        .map_err(|e| RenderError::Jpeg(e.to_string()))?;
+    let decoded = image::load_from_memory_with_format(&bytes, image::ImageFormat::Jpeg)
+        .map_err(|e| RenderError::Jpeg(e.to_string()))?
+        .into_luma8();
+    let (w, h) = decoded.dimensions();
+    GrayImage::from_vec(w as usize, h as usize, decoded.into_raw())
+        .map_err(|e| RenderError::Jpeg(e.to_string()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn step(w: usize, h: usize) -> FloatImage {
+        let mut img = FloatImage::filled(w, h, 50.0);
+        for y in 0..h {
+            for x in w / 2..w {
+                img.data[y * w + x] = 200.0;
+            }
+        }
+        img
+    }
+
+    #[test]
+    fn blur_keeps_the_mean_and_spreads_the_step_by_sigma() {
+        let img = step(64, 8);
+        let b = gaussian_blur(&img, 2.0, false);
+        let mean =
+            |i: &FloatImage| i.data.iter().map(|&v| v as f64).sum::<f64>() / i.data.len() as f64;
+        assert!((mean(&b) - mean(&img)).abs() < 1e-3);
+        // The step's 16%/84% points are one sigma either side of the edge at x = 31.5.
+        let row: Vec<f32> = (0..64).map(|x| b.get(x, 4)).collect();
+        let frac = |v: f32| (v - 50.0) / 150.0;
+        assert!((frac(row[30]) - 0.2266).abs() < 0.01, "{}", frac(row[30]));
+        assert!((frac(row[33]) - 0.7734).abs() < 0.01);
+        assert_eq!(
+            gaussian_blur(&img, 2.0, true),
+            b,
+            "threads do not change the result"
+        );
+    }
+
+    #[test]
+    fn motion_blur_smears_along_its_direction_only() {
+        let img = step(64, 16);
+        let horizontal = motion_blur(&img, 8.0, 0.0, false);
+        let vertical = motion_blur(&img, 8.0, std::f64::consts::FRAC_PI_2, false);
+        assert!((horizontal.get(31, 8) - 125.0).abs() < 10.0);
+        assert_eq!(vertical.get(31, 8), 50.0);
+        assert_eq!(vertical.get(32, 8), 200.0);
+    }
+
+    #[test]
+    fn jpeg_changes_a_sharp_image_a_little() {
+        // An edge off the 8x8 block grid, which JPEG cannot code exactly.
+        let mut f = step(64, 64);
+        for y in 0..64 {
+            f.data[y * 64 + 29] = 200.0;
+        }
+        let g = f.to_gray();
+        let j = jpeg_round_trip(&g, 50).unwrap();
+        assert_eq!((j.width(), j.height()), (64, 64));
+        let diff: u32 = g
+            .as_bytes()
+            .iter()
+            .zip(j.as_bytes())
+            .map(|(a, b)| a.abs_diff(*b) as u32)
+            .sum();
+        assert!(diff > 0 && diff < 64 * 64 * 10, "{diff}");
+        assert!(
+            Degradations {
+                jpeg_quality: Some(0),
+                ..Default::default()
+            }
+            .validate()
+            .is_err()
+        );
+    }
+}

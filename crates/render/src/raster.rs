@@ -1,0 +1,485 @@
+//! Inverse-mapping rasteriser: for each sample, the pixel is undistorted to a ray, the ray is
+//! intersected with every plane, the nearest hit is shaded from its texture. The output is the
+//! reflectance seen by each pixel, averaged over the pixel's area.
+//!
+//! Anti-aliasing is adaptive, in three steps:
+//! 1. classify a lattice of samples at the pixel **corners** (`(i − 0.5, j − 0.5)`); a class
+//!    is (plane, ink);
+//! 2. a pixel whose four corners differ is crossed by an edge: it gets `N×N` samples; a pixel
+//!    next to one (4-neighbour) is probed at its centre and side midpoints, and supersampled
+//!    too if any probe differs (this catches a marker corner poking into a pixel);
+//! 3. any other pixel is uniform: its value is that of its corners (for an image texture,
+//!    one mip-mapped sample over the pixel's exact footprint, the quad the four corner rays cut
+//!    out of the plane).
+//!
+//! The `N×N` samples use the sheared "n-rooks" pattern: sample `(i, j)` sits at
+//! `((i + (j + ½)/N)/N, (j + (i + ½)/N)/N)` in the pixel, so its `N²` x offsets (and y offsets)
+//! are all distinct, `1/N²` apart. An axis-aligned edge is then located to `1/(2N²)` px (the
+//! worst case; slanted edges do better), against `1/(2N)` for a regular grid; with `N = 6`,
+//! 0.014 px. An edge through a pixel centre covers exactly half of the samples.
+//!
+//! A feature that fits between the corner samples of a pixel and its neighbours (thinner than
+//! about a pixel and not touching any lattice point) can be missed; it is below what a detector
+//! can resolve anyway. `adaptive = false` supersamples every pixel.
+
+use nalgebra::{Point2, Vector2, Vector3};
+use serde::{Deserialize, Serialize};
+use tagtrail_geometry::CameraModel;
+
+use crate::buffer::{FloatImage, for_rows};
+use crate::error::RenderError;
+use crate::ray::{CameraPlane, Hit};
+use crate::texture::{Prepared, class};
+
+/// Anti-aliasing settings.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Antialias {
+    /// Samples per axis in a supersampled pixel (`N`, so `N²` samples), 1..=16. Default 6:
+    /// axis-aligned edges within 1/72 px, and half-covered pixels exactly half. 1 = point
+    /// sampling at the pixel centre.
+    #[serde(default = "default_samples")]
+    pub samples: usize,
+    /// Supersample only pixels near an edge (default true); false supersamples every pixel.
+    #[serde(default = "yes")]
+    pub adaptive: bool,
+}
+
+fn default_samples() -> usize {
+    6
+}
+fn yes() -> bool {
+    true
+}
+
+impl Default for Antialias {
+    fn default() -> Self {
+        Antialias {
+            samples: default_samples(),
+            adaptive: true,
+        }
+    }
+}
+
+/// Largest `N`: 256 samples per pixel is already far below 8-bit quantisation.
+const MAX_SAMPLES: usize = 16;
+
+impl Antialias {
+    /// Checks `samples`.
+    pub fn validate(&self) -> Result<(), RenderError> {
+        if !(1..=MAX_SAMPLES).contains(&self.samples) {
+            return Err(RenderError::invalid(
+                "antialias.samples",
+                format!("in 1..={MAX_SAMPLES}"),
+                self.samples,
+            ));
+        }
+        Ok(())
+    }
+
+    /// The sample offsets from the pixel centre, in pixels.
+    fn pattern(&self) -> Vec<Vector2<f64>> {
+        let n = self.samples;
+        let nf = n as f64;
+        let mut out = Vec::with_capacity(n * n);
+        for j in 0..n {
+            for i in 0..n {
+                out.push(Vector2::new(
+                    (i as f64 + (j as f64 + 0.5) / nf) / nf - 0.5,
+                    (j as f64 + (i as f64 + 0.5) / nf) / nf - 0.5,
+                ));
+            }
+        }
+        out
+    }
+}
+
+/// How much work the rasteriser did: returned with every render, for tuning and tests.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct RasterStats {
+    /// Pixels that got `N×N` samples.
+    pub supersampled: u64,
+    /// Pixels next to an edge that were probed and found uniform.
+    pub probed: u64,
+    /// Rays traced in total (lattice, probes and supersamples).
+    pub rays: u64,
+}
+
+impl std::ops::Add for RasterStats {
+    type Output = RasterStats;
+    fn add(self, o: RasterStats) -> RasterStats {
+        RasterStats {
+            supersampled: self.supersampled + o.supersampled,
+            probed: self.probed + o.probed,
+            rays: self.rays + o.rays,
+        }
+    }
+}
+
+/// The planes of one frame, in the camera frame, with their textures and reflectances.
+pub(crate) struct Surfaces<'a> {
+    pub camera: &'a CameraModel,
+    pub planes: Vec<CameraPlane>,
+    /// Per plane, the bounding box `[x0, y0, x1, y1]` of its rectangle on the `z = 1` ray
+    /// plane, when all its corners are in front of the camera; rays outside cannot hit it.
+    pub ray_boxes: Vec<Option<[f64; 4]>>,
+    pub textures: Vec<&'a Prepared>,
+    /// Per plane, the reflectance of each class (the image class holds `ink`).
+    pub values: Vec<[f32; class::COUNT]>,
+    /// Per plane, `paper − ink`, the span of image texels.
+    pub image_span: Vec<f32>,
+    pub background: f32,
+}
+
+/// Relative depth within which a later plane wins over an earlier one (decals: a marker
+/// lying on a sheet at the same depth is drawn on top).
+const DECAL_EPSILON: f64 = 1e-9;
+
+/// A lattice point: its ray (NaN when the pixel has no ray) and class key.
+#[derive(Clone, Copy)]
+struct Corner {
+    ray: [f32; 2],
+    key: u32,
+}
+
+/// Key of a sample: 0 for the background, else `(plane + 1) << 8 | class`.
+#[inline]
+fn key(plane: usize, class: u8) -> u32 {
+    ((plane as u32 + 1) << 8) | class as u32
+}
+
+impl Surfaces<'_> {
+    /// The nearest plane hit by the ray.
+    #[inline]
+    pub fn trace(&self, v: &Vector3<f64>) -> Option<(usize, Hit)> {
+        let mut best: Option<(usize, Hit)> = None;
+        for (i, p) in self.planes.iter().enumerate() {
+            if let Some([x0, y0, x1, y1]) = self.ray_boxes[i]
+                && !(v.x >= x0 && v.x <= x1 && v.y >= y0 && v.y <= y1)
+            {
+                continue;
+            }
+            if let Some(h) = p.hit(v)
+                && best.is_none_or(|(_, b)| h.depth <= b.depth * (1.0 + DECAL_EPSILON))
+            {
+                best = Some((i, h));
+            }
+        }
+        best
+    }
+
+    #[inline]
+    fn classify(&self, hit: &Option<(usize, Hit)>) -> u32 {
+        match hit {
+            None => 0,
+            Some((i, h)) if h.front => key(*i, self.textures[*i].class_at(h.local)),
+            Some((i, _)) => key(*i, class::BACK),
+        }
+    }
+
+    /// The ray through pixel position `q`, Newton started from `guess`.
+    #[inline]
+    fn ray(&self, q: Point2<f64>, guess: &Point2<f64>) -> Option<Vector3<f64>> {
+        let xd = self.camera.pixel_to_normalized(&q);
+        let xn = self.camera.undistort_from(&xd, guess)?;
+        Some(Vector3::new(xn.x, xn.y, 1.0))
+    }
+
+    /// The texel-space footprint of pixel `(x, y)` on plane `i`: the four corner rays cut
+    /// with the infinite plane. `None` when a corner ray misses the plane.
+    fn footprint(&self, i: usize, c: [Corner; 4]) -> Option<Footprint> {
+        let t = self.textures[i];
+        let mut p = [Point2::origin(); 4];
+        for (k, corner) in c.iter().enumerate() {
+            let v = Vector3::new(corner.ray[0] as f64, corner.ray[1] as f64, 1.0);
+            p[k] = t.to_texel(self.planes[i].intersect(&v)?.local)?;
+        }
+        // Corners in the order (x, y), (x+1, y), (x, y+1), (x+1, y+1).
+        let du = ((p[1] - p[0]) + (p[3] - p[2])) / 2.0;
+        let dv = ((p[2] - p[0]) + (p[3] - p[1])) / 2.0;
+        let centre = Point2::from((p[0].coords + p[1].coords + p[2].coords + p[3].coords) / 4.0);
+        Some(Footprint { centre, du, dv })
+    }
+
+    /// Reflectance of an image texel value `t` (0..1) on plane `i`.
+    #[inline]
+    fn image_reflectance(&self, i: usize, t: f64) -> f32 {
+        self.values[i][class::IMAGE as usize] + self.image_span[i] * t as f32
+    }
+
+    #[inline]
+    fn value_of(&self, key: u32) -> f32 {
+        if key == 0 {
+            self.background
+        } else {
+            self.values[(key >> 8) as usize - 1][(key & 0xff) as usize]
+        }
+    }
+}
+
+#[derive(Clone, Copy)]
+struct Footprint {
+    centre: Point2<f64>,
+    du: Vector2<f64>,
+    dv: Vector2<f64>,
+}
+
+/// Renders the reflectance image of `s`.
+pub(crate) fn rasterize(s: &Surfaces, aa: &Antialias, parallel: bool) -> (FloatImage, RasterStats) {
+    let (w, h) = (s.camera.width as usize, s.camera.height as usize);
+    let lw = w + 1;
+    let mut lattice = vec![
+        Corner {
+            ray: [f32::NAN; 2],
+            key: 0
+        };
+        lw * (h + 1)
+    ];
+    let lattice_rays = for_rows(&mut lattice, lw, parallel, |j, row| {
+        // Newton starts from the linear extrapolation of the two previous solutions along
+        // the row: second-order close, so it converges in one step.
+        let mut prev: [Option<Point2<f64>>; 2] = [None, None];
+        for (i, c) in row.iter_mut().enumerate() {
+            let q = Point2::new(i as f64 - 0.5, j as f64 - 0.5);
+            let guess = match prev {
+                [Some(a), Some(b)] => Point2::from(b.coords * 2.0 - a.coords),
+                [_, Some(b)] => b,
+                _ => s.camera.pixel_to_normalized(&q),
+            };
+            match s.ray(q, &guess) {
+                Some(v) => {
+                    prev = [prev[1], Some(Point2::new(v.x, v.y))];
+                    *c = Corner {
+                        ray: [v.x as f32, v.y as f32],
+                        key: s.classify(&s.trace(&v)),
+                    };
+                }
+                None => prev = [None, None],
+            }
+        }
+        row.len() as u64
+    });
+
+    // An edge crosses a pixel whose corners differ.
+    let corners = |x: usize, y: usize| {
+        [
+            lattice[y * lw + x],
+            lattice[y * lw + x + 1],
+            lattice[(y + 1) * lw + x],
+            lattice[(y + 1) * lw + x + 1],
+        ]
+    };
+    let edge: Vec<bool> = (0..w * h)
+        .map(|k| {
+            let c = corners(k % w, k / w);
+            !aa.adaptive || c.iter().any(|q| q.key != c[0].key)
+        })
+        .collect();
+
+    let pattern = aa.pattern();
+    let mut out = FloatImage::filled(w, h, 0.0);
+    let stats = for_rows(&mut out.data, w, parallel, |y, row| {
+        let mut st = RasterStats::default();
+        for (x, px) in row.iter_mut().enumerate() {
+            let c = corners(x, y);
+            let near_edge = (x > 0 && edge[y * w + x - 1])
+                || (x + 1 < w && edge[y * w + x + 1])
+                || (y > 0 && edge[(y - 1) * w + x])
+                || (y + 1 < h && edge[(y + 1) * w + x]);
+            let full = edge[y * w + x]
+                || (near_edge && {
+                    let uniform = probe_is_uniform(s, x, y, &c, &mut st);
+                    st.probed += uniform as u64;
+                    !uniform
+                });
+            *px = if full {
+                st.supersampled += 1;
+                supersample(s, x, y, &c, &pattern, &mut st)
+            } else {
+                uniform_value(s, &c)
+            };
+        }
+        st
+    });
+    (
+        out,
+        stats
+            + RasterStats {
+                rays: lattice_rays,
+                ..Default::default()
+            },
+    )
+}
+
+/// The value of a pixel whose corners agree.
+fn uniform_value(s: &Surfaces, c: &[Corner; 4]) -> f32 {
+    let k = c[0].key;
+    if k != 0 && (k & 0xff) as u8 == class::IMAGE {
+        let i = (k >> 8) as usize - 1;
+        if let Some(f) = s.footprint(i, *c) {
+            let t = s.textures[i].image_value(f.centre, f.du, f.dv);
+            return s.image_reflectance(i, t);
+        }
+    }
+    s.value_of(k)
+}
+
+/// True when the centre and the side midpoints of the pixel see what its corners see.
+fn probe_is_uniform(
+    s: &Surfaces,
+    x: usize,
+    y: usize,
+    c: &[Corner; 4],
+    st: &mut RasterStats,
+) -> bool {
+    let (xf, yf) = (x as f64, y as f64);
+    let start = Start::new(c);
+    for o in [
+        Vector2::new(0.0, 0.0),
+        Vector2::new(0.0, -0.5),
+        Vector2::new(-0.5, 0.0),
+        Vector2::new(0.5, 0.0),
+        Vector2::new(0.0, 0.5),
+    ] {
+        st.rays += 1;
+        let q = Point2::new(xf + o.x, yf + o.y);
+        let k = match s.ray(q, &start.at(s, q, o)) {
+            Some(v) => s.classify(&s.trace(&v)),
+            None => 0,
+        };
+        if k != c[0].key {
+            return false;
+        }
+    }
+    true
+}
+
+/// Newton starts inside a pixel: the bilinear interpolation of its corner rays (within
+/// f32 rounding of the solution, so one step converges), or the distorted point itself where
+/// a corner has no ray.
+struct Start {
+    corners: Option<[Vector2<f64>; 4]>,
+}
+
+impl Start {
+    fn new(c: &[Corner; 4]) -> Self {
+        let v = |k: &Corner| Vector2::new(k.ray[0] as f64, k.ray[1] as f64);
+        let all = c.iter().all(|k| k.ray[0].is_finite());
+        Start {
+            corners: all.then(|| [v(&c[0]), v(&c[1]), v(&c[2]), v(&c[3])]),
+        }
+    }
+
+    /// The start for pixel position `q`, offset `o` from the pixel centre.
+    #[inline]
+    fn at(&self, s: &Surfaces, q: Point2<f64>, o: Vector2<f64>) -> Point2<f64> {
+        match &self.corners {
+            Some(c) => {
+                let (fx, fy) = (o.x + 0.5, o.y + 0.5);
+                let top = c[0] * (1.0 - fx) + c[1] * fx;
+                let bottom = c[2] * (1.0 - fx) + c[3] * fx;
+                Point2::from(top * (1.0 - fy) + bottom * fy)
+            }
+            None => s.camera.pixel_to_normalized(&q),
+        }
+    }
+}
+
+/// The mean of the `N×N` samples of pixel `(x, y)`.
+fn supersample(
+    s: &Surfaces,
+    x: usize,
+    y: usize,
+    c: &[Corner; 4],
+    pattern: &[Vector2<f64>],
+    st: &mut RasterStats,
+) -> f32 {
+    let centre = Point2::new(x as f64, y as f64);
+    let start = Start::new(c);
+    let inv_n = 1.0 / (pattern.len() as f64).sqrt();
+    // The footprint of the pixel on the last image plane seen, scaled to one sample.
+    let mut cached: Option<(usize, Option<Footprint>)> = None;
+    let mut sum = 0.0f64;
+    for o in pattern {
+        let q = centre + o;
+        let v = match s.ray(q, &start.at(s, q, *o)) {
+            Some(v) => v,
+            None => {
+                sum += s.background as f64;
+                continue;
+            }
+        };
+        let hit = s.trace(&v);
+        let value = match hit {
+            Some((i, h)) if h.front => {
+                let t = s.textures[i];
+                let cl = t.class_at(h.local);
+                if cl == class::IMAGE {
+                    let fp = match cached {
+                        Some((j, f)) if j == i => f,
+                        _ => {
+                            let f = s.footprint(i, *c);
+                            cached = Some((i, f));
+                            f
+                        }
+                    };
+                    let texel = t.to_texel(h.local).unwrap_or(Point2::origin());
+                    let (du, dv) = fp.map_or((Vector2::zeros(), Vector2::zeros()), |f| {
+                        (f.du * inv_n, f.dv * inv_n)
+                    });
+                    s.image_reflectance(i, t.image_value(texel, du, dv))
+                } else {
+                    s.values[i][cl as usize]
+                }
+            }
+            other => s.value_of(s.classify(&other)),
+        };
+        sum += value as f64;
+    }
+    st.rays += pattern.len() as u64;
+    (sum / pattern.len() as f64) as f32
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rooks_pattern_has_distinct_offsets_and_is_centred() {
+        for n in 1..=8 {
+            let p = Antialias {
+                samples: n,
+                adaptive: true,
+            }
+            .pattern();
+            assert_eq!(p.len(), n * n);
+            let mut xs: Vec<f64> = p.iter().map(|o| o.x).collect();
+            xs.sort_by(f64::total_cmp);
+            for (k, x) in xs.iter().enumerate() {
+                let want = (k as f64 + 0.5) / (n * n) as f64 - 0.5;
+                assert!(
+                    (x - want).abs() < 1e-12,
+                    "n {n}: x offsets are the N² strata"
+                );
+            }
+            let mean: Vector2<f64> = p.iter().sum::<Vector2<f64>>() / p.len() as f64;
+            assert!(mean.norm() < 1e-12);
+        }
+        assert!(
+            Antialias {
+                samples: 0,
+                adaptive: true
+            }
+            .validate()
+            .is_err()
+        );
+        assert!(
+            Antialias {
+                samples: 17,
+                adaptive: true
+            }
+            .validate()
+            .is_err()
+        );
+    }
+}

@@ -1,0 +1,213 @@
+//! The renderer: a scene with its textures prepared once, rendered as often as poses change.
+//! A render is four steps: planes into the camera frame, rasterise reflectance, light it, and
+//! degrade it to 8 bits; the truth comes from the same camera-frame planes.
+
+use tagtrail_geometry::{Pose, Rng};
+use tagtrail_image::GrayImage;
+
+use crate::buffer::FloatImage;
+use crate::error::RenderError;
+use crate::raster::{RasterStats, Surfaces, rasterize};
+use crate::ray::CameraPlane;
+use crate::scene::{Scene, Texture, check_pose};
+use crate::texture::{Assets, PlaneMarkers, Prepared, class};
+use crate::truth::{self, PlaneInfo, Truth};
+
+/// One rendered image with its truth.
+#[derive(Debug, Clone)]
+pub struct Rendered {
+    /// The 8-bit gray image, `camera.width × camera.height`.
+    pub image: GrayImage,
+    /// What is exactly known about it.
+    pub truth: Truth,
+    /// Rasteriser work counts.
+    pub stats: RasterStats,
+}
+
+/// A scene ready to render.
+#[derive(Debug, Clone)]
+pub struct Renderer {
+    scene: Scene,
+    prepared: Vec<Prepared>,
+    markers: Vec<Option<PlaneMarkers>>,
+    parallel: bool,
+}
+
+impl Renderer {
+    /// Validates the scene and prepares its textures (dictionaries, layouts, clutter, image
+    /// pyramids). Image textures take their pixels from `assets`.
+    pub fn new(scene: Scene, assets: &Assets) -> Result<Self, RenderError> {
+        scene.validate()?;
+        let mut prepared = Vec::with_capacity(scene.planes.len());
+        let mut markers = Vec::with_capacity(scene.planes.len());
+        for (i, plane) in scene.planes.iter().enumerate() {
+            let (p, m) = Prepared::new(&plane.texture, assets, &format!("planes[{i}]"))?;
+            prepared.push(p);
+            markers.push(m);
+        }
+        Ok(Renderer {
+            scene,
+            prepared,
+            markers,
+            parallel: false,
+        })
+    }
+
+    /// The scene as it stands (with the latest poses).
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// Renders rows on the rayon thread pool (default off: one thread). The image is the same
+    /// either way.
+    pub fn set_parallel(&mut self, parallel: bool) {
+        self.parallel = parallel;
+    }
+
+    /// Moves the camera.
+    pub fn set_camera_pose(&mut self, t_world_camera: Pose) -> Result<(), RenderError> {
+        check_pose("t_world_camera", &t_world_camera)?;
+        self.scene.t_world_camera = t_world_camera;
+        Ok(())
+    }
+
+    /// Moves plane `index`.
+    pub fn set_plane_pose(&mut self, index: usize, t_world_plane: Pose) -> Result<(), RenderError> {
+        let name = format!("planes[{index}].t_world_plane");
+        check_pose(&name, &t_world_plane)?;
+        let n = self.scene.planes.len();
+        let plane = self
+            .scene
+            .planes
+            .get_mut(index)
+            .ok_or_else(|| RenderError::invalid(name, format!("an index below {n}"), index))?;
+        plane.t_world_plane = t_world_plane;
+        Ok(())
+    }
+
+    /// Renders frame 0 at time 0.
+    pub fn render(&self) -> Result<Rendered, RenderError> {
+        self.render_frame(0, 0.0)
+    }
+
+    /// Renders frame `frame` (its noise is drawn from `Rng::fork(seed, frame)`).
+    pub fn render_frame(&self, frame: u64, timestamp: f64) -> Result<Rendered, RenderError> {
+        let surfaces = self.surfaces();
+        let (mut signal, stats) = rasterize(&surfaces, &self.scene.antialias, self.parallel);
+        self.scene.photometric.apply(&mut signal, self.parallel);
+        let frame_seed = Rng::fork(self.scene.seed, frame).next_u64();
+        let image = self
+            .scene
+            .degradations
+            .apply(signal, frame_seed, self.parallel)?;
+        let truth = self.truth_with(&surfaces, frame, timestamp);
+        Ok(Rendered {
+            image,
+            truth,
+            stats,
+        })
+    }
+
+    /// The reflectance each pixel sees (0..1, area-averaged), before lighting and
+    /// degradations: the rasteriser's exact output.
+    pub fn render_reflectance(&self) -> (FloatImage, RasterStats) {
+        rasterize(&self.surfaces(), &self.scene.antialias, self.parallel)
+    }
+
+    /// The truth of the current poses, without rendering.
+    pub fn truth(&self, frame: u64, timestamp: f64) -> Truth {
+        self.truth_with(&self.surfaces(), frame, timestamp)
+    }
+
+    fn truth_with(&self, surfaces: &Surfaces, frame: u64, timestamp: f64) -> Truth {
+        let infos: Vec<PlaneInfo> = self
+            .scene
+            .planes
+            .iter()
+            .zip(&self.markers)
+            .map(|(p, m)| PlaneInfo {
+                name: &p.name,
+                kind: kind_name(&p.texture),
+                t_world_plane: p.t_world_plane,
+                markers: m.as_ref(),
+            })
+            .collect();
+        truth::compute(
+            frame,
+            timestamp,
+            &self.scene.t_world_camera,
+            &infos,
+            surfaces,
+        )
+    }
+
+    /// The planes in the camera frame, with the reflectance of each class.
+    fn surfaces(&self) -> Surfaces<'_> {
+        let s = &self.scene;
+        let ph = &s.photometric;
+        let t_camera_world = s.t_world_camera.inverse();
+        let mut planes = Vec::with_capacity(s.planes.len());
+        let mut ray_boxes = Vec::with_capacity(s.planes.len());
+        let mut values = Vec::with_capacity(s.planes.len());
+        let mut image_span = Vec::with_capacity(s.planes.len());
+        for (plane, prepared) in s.planes.iter().zip(&self.prepared) {
+            let t_camera_plane = t_camera_world * plane.t_world_plane;
+            let bounds = prepared.bounds();
+            planes.push(CameraPlane::new(&t_camera_plane, bounds));
+            ray_boxes.push(ray_box(&t_camera_plane, bounds));
+            let mut v = [0.0f32; class::COUNT];
+            v[class::BACKGROUND as usize] = s.background as f32;
+            v[class::BLACK as usize] = ph.ink as f32;
+            v[class::WHITE as usize] = ph.paper as f32;
+            v[class::SOLID as usize] = match plane.texture {
+                Texture::Solid { level, .. } => level as f32,
+                _ => ph.paper as f32,
+            };
+            v[class::IMAGE as usize] = ph.ink as f32;
+            v[class::BACK as usize] = ph.paper as f32;
+            values.push(v);
+            image_span.push((ph.paper - ph.ink) as f32);
+        }
+        Surfaces {
+            camera: &s.camera,
+            planes,
+            ray_boxes,
+            textures: self.prepared.iter().collect(),
+            values,
+            image_span,
+            background: s.background as f32,
+        }
+    }
+}
+
+/// The bounding box of a plane's rectangle on the `z = 1` ray plane; `None` (no culling)
+/// when a corner is not in front of the camera, where the projection is unbounded.
+fn ray_box(t_camera_plane: &Pose, b: [f64; 4]) -> Option<[f64; 4]> {
+    let mut bx = [
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+    ];
+    for (x, y) in [(b[0], b[1]), (b[2], b[1]), (b[2], b[3]), (b[0], b[3])] {
+        let p = t_camera_plane * nalgebra::Point3::new(x, y, 0.0);
+        if p.z.is_nan() || p.z <= 1e-12 {
+            return None;
+        }
+        let (u, v) = (p.x / p.z, p.y / p.z);
+        bx = [bx[0].min(u), bx[1].min(v), bx[2].max(u), bx[3].max(v)];
+    }
+    // Widened by a relative hair so that rays on the very edge are still tested exactly.
+    let pad = 1e-12 * (1.0 + bx.iter().fold(0.0f64, |m, v| m.max(v.abs())));
+    Some([bx[0] - pad, bx[1] - pad, bx[2] + pad, bx[3] + pad])
+}
+
+fn kind_name(t: &Texture) -> &'static str {
+    match t {
+        Texture::Marker(_) => "marker",
+        Texture::Layout { .. } => "layout",
+        Texture::Image { .. } => "image",
+        Texture::Solid { .. } => "solid",
+        Texture::Clutter(_) => "clutter",
+    }
+}
