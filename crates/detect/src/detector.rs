@@ -10,7 +10,7 @@ use crate::decode::{DecodeFailure, decode, order_corners};
 use crate::quad::fit_quad;
 use crate::refine::refine_corners;
 use crate::segment::{components, trace_outer};
-use crate::threshold::{Integral, adaptive_threshold, downscale};
+use crate::threshold::{ThresholdBuffers, adaptive_threshold, downscale};
 
 /// A detected marker.
 #[derive(Debug, Clone, PartialEq)]
@@ -109,7 +109,7 @@ impl Detector {
         };
         let scale = factor as f64;
         let (w, h) = (seg_img.width(), seg_img.height());
-        let integral = Integral::new(seg_img);
+        let mut buffers = ThresholdBuffers::default();
         let min_side = ((cfg.quad.min_side_px / scale) * 0.8).floor().max(3.0) as u32;
         let max_side =
             ((img.width().max(img.height()) as f64 * cfg.quad.max_side_rate / scale) * 1.2) as u32;
@@ -125,10 +125,10 @@ impl Detector {
                 // 2. Threshold.
                 adaptive_threshold(
                     seg_img,
-                    &integral,
                     window,
                     cfg.threshold.offset,
                     bright,
+                    &mut buffers,
                     &mut mask,
                 );
                 // 3. Components and their outer contours → quads.

@@ -160,64 +160,54 @@ fn fit_logistic_edge(
     }
     // x = [φ, ρ, B, C, w]
     let mut x = Vector5::new(phi0, 0.0, lo, hi - lo, 0.6);
-    let cost = |x: &Vector5<f64>| -> f64 {
-        let n = Vector2::new(x[0].cos(), x[0].sin());
-        samples
-            .iter()
-            .map(|(p, v)| {
-                let m = x[2] + x[3] * logistic((n.dot(&p.coords) - x[1]) / x[4]);
-                (m - v) * (m - v)
-            })
-            .sum()
-    };
-    let mut c = cost(&x);
-    let mut lambda = 1e-3;
-    for _ in 0..15 {
+    // One pass gives the cost and the normal equations at x.
+    let eval = |x: &Vector5<f64>| -> (f64, Matrix5<f64>, Vector5<f64>) {
         let n = Vector2::new(x[0].cos(), x[0].sin());
         let dn = Vector2::new(-x[0].sin(), x[0].cos());
         let mut jtj = Matrix5::<f64>::zeros();
         let mut jtr = Vector5::<f64>::zeros();
+        let mut cost = 0.0;
         for (p, v) in samples {
-            let s = n.dot(&p.coords) - x[1];
-            let z = s / x[4];
+            let z = (n.dot(&p.coords) - x[1]) / x[4];
             let l = logistic(z);
             let dl = l * (1.0 - l);
             let res = x[2] + x[3] * l - v;
             let g = x[3] * dl / x[4];
-            let j = Vector5::new(g * dn.dot(&p.coords), -g, 1.0, l, -x[3] * dl * z / x[4]);
+            let j = Vector5::new(g * dn.dot(&p.coords), -g, 1.0, l, -g * z);
             jtj += j * j.transpose();
             jtr += j * res;
+            cost += res * res;
         }
-        let mut improved = false;
-        for _ in 0..8 {
-            let mut a = jtj;
-            for i in 0..5 {
-                a[(i, i)] *= 1.0 + lambda;
-                a[(i, i)] += 1e-12;
-            }
-            let Some(step) = a.lu().solve(&jtr) else {
-                break;
-            };
-            let mut xn = x - step;
-            // Area sampling alone blurs an edge to about this logistic width.
-            xn[4] = xn[4].clamp(0.15, r_out.max(0.5));
-            xn[3] = xn[3].clamp(1.0, 2.0 * (hi - lo) + 20.0);
-            let cn = cost(&xn);
-            if cn < c {
-                let done = (step[1].abs() < 1e-4 && step[0].abs() < 1e-6) || c - cn < 1e-9 * c;
-                x = xn;
-                c = cn;
-                lambda = (lambda * 0.3).max(1e-9);
-                improved = true;
-                if done {
-                    return valid(&x, r_in, r_out);
-                }
-                break;
-            }
-            lambda *= 10.0;
+        (cost, jtj, jtr)
+    };
+    let (mut cost, mut jtj, mut jtr) = eval(&x);
+    let mut lambda = 1e-3;
+    for _ in 0..20 {
+        let mut a = jtj;
+        for i in 0..5 {
+            a[(i, i)] = a[(i, i)] * (1.0 + lambda) + 1e-12;
         }
-        if !improved {
+        let Some(step) = a.lu().solve(&jtr) else {
             break;
+        };
+        let mut xn = x - step;
+        // Area sampling alone blurs an edge to about this logistic width.
+        xn[4] = xn[4].clamp(0.15, r_out.max(0.5));
+        xn[3] = xn[3].clamp(1.0, 2.0 * (hi - lo) + 20.0);
+        let (cn, jn, rn) = eval(&xn);
+        if cn < cost {
+            let small = step[1].abs() < 1e-3 && step[0].abs() < 1e-5;
+            x = xn;
+            (cost, jtj, jtr) = (cn, jn, rn);
+            lambda = (lambda * 0.3).max(1e-9);
+            if small {
+                break;
+            }
+        } else {
+            lambda *= 10.0;
+            if lambda > 1e6 {
+                break;
+            }
         }
     }
     valid(&x, r_in, r_out)

@@ -1,86 +1,83 @@
-//! Adaptive mean thresholding from one integral image shared by every window size.
+//! Adaptive mean thresholding with separable running box sums (borders replicated, as
+//! OpenCV's `adaptiveThreshold`): about four additions per pixel whatever the window size.
 
 use tagtrail_image::GrayImage;
 
-/// Summed-area table with one extra row and column of zeros.
-pub struct Integral {
-    width: usize,
-    height: usize,
-    /// `(width+1)·(height+1)` sums; u64 so any image size is exact.
-    sums: Vec<u64>,
-}
-
-impl Integral {
-    /// Builds the table in one pass.
-    pub fn new(img: &GrayImage) -> Self {
-        let (w, h) = (img.width(), img.height());
-        let stride = w + 1;
-        let mut sums = vec![0u64; stride * (h + 1)];
-        for y in 0..h {
-            let row = img.row(y);
-            let mut acc = 0u64;
-            let (above, cur) = sums.split_at_mut((y + 1) * stride);
-            let above = &above[y * stride..];
-            let cur = &mut cur[..stride];
-            for x in 0..w {
-                acc += row[x] as u64;
-                cur[x + 1] = above[x + 1] + acc;
-            }
-        }
-        Integral {
-            width: w,
-            height: h,
-            sums,
-        }
-    }
-
-    /// Sum and pixel count of the box `[x0, x1) × [y0, y1)`.
-    #[inline]
-    fn box_sum(&self, x0: usize, y0: usize, x1: usize, y1: usize) -> (u64, u64) {
-        let s = self.width + 1;
-        let v = self.sums[y1 * s + x1] + self.sums[y0 * s + x0]
-            - self.sums[y0 * s + x1]
-            - self.sums[y1 * s + x0];
-        (v, ((x1 - x0) * (y1 - y0)) as u64)
-    }
+/// Reusable buffers, so a video loop allocates nothing per frame.
+#[derive(Default)]
+pub struct ThresholdBuffers {
+    /// Horizontal window sums, one per pixel.
+    hsum: Vec<u32>,
+    /// Vertical running sums of `hsum`, one per column.
+    vsum: Vec<u32>,
 }
 
 /// Marks pixels darker (or, with `bright`, brighter) than the mean of their `window`² box by
-/// more than `offset`: `mask[i] = 1`. Boxes are clipped at the image border.
+/// more than `offset`: `mask[i] = 1`.
 pub fn adaptive_threshold(
     img: &GrayImage,
-    integral: &Integral,
     window: usize,
     offset: u8,
     bright: bool,
+    buf: &mut ThresholdBuffers,
     mask: &mut Vec<u8>,
 ) {
     let (w, h) = (img.width(), img.height());
     mask.clear();
     mask.resize(w * h, 0);
+    if w == 0 || h == 0 {
+        return;
+    }
     let r = window / 2;
-    let off = offset as u64;
+    buf.hsum.clear();
+    buf.hsum.resize(w * h, 0);
+    let clamp_x = |x: isize| x.clamp(0, w as isize - 1) as usize;
     for y in 0..h {
-        let y0 = y.saturating_sub(r);
-        let y1 = (y + r + 1).min(h);
         let row = img.row(y);
-        let out = &mut mask[y * w..(y + 1) * w];
-        // Interior columns use a fixed box width; only the borders need clipping.
-        for x in 0..w {
-            let x0 = x.saturating_sub(r);
-            let x1 = (x + r + 1).min(w);
-            let (sum, n) = integral.box_sum(x0, y0, x1, y1);
-            let v = row[x] as u64;
-            out[x] = if bright {
-                // v > mean + offset  ⇔  (v - offset)·n > sum
-                (v >= off && (v - off) * n > sum) as u8
-            } else {
-                // v < mean - offset  ⇔  (v + offset)·n < sum
-                ((v + off) * n < sum) as u8
-            };
+        let out = &mut buf.hsum[y * w..(y + 1) * w];
+        let mut acc: u32 = (-(r as isize)..=r as isize)
+            .map(|k| row[clamp_x(k)] as u32)
+            .sum();
+        out[0] = acc;
+        for x in 1..w {
+            acc += row[clamp_x(x as isize + r as isize)] as u32;
+            acc -= row[clamp_x(x as isize - r as isize - 1)] as u32;
+            out[x] = acc;
         }
     }
-    debug_assert_eq!(integral.height, h);
+    let clamp_y = |y: isize| y.clamp(0, h as isize - 1) as usize;
+    buf.vsum.clear();
+    buf.vsum.resize(w, 0);
+    for k in -(r as isize)..=r as isize {
+        let src = &buf.hsum[clamp_y(k) * w..(clamp_y(k) + 1) * w];
+        for (v, s) in buf.vsum.iter_mut().zip(src) {
+            *v += s;
+        }
+    }
+    let n = (window * window) as u32;
+    let off = offset as u32;
+    for y in 0..h {
+        if y > 0 {
+            let add = clamp_y(y as isize + r as isize) * w;
+            let sub = clamp_y(y as isize - r as isize - 1) * w;
+            for x in 0..w {
+                buf.vsum[x] = buf.vsum[x] + buf.hsum[add + x] - buf.hsum[sub + x];
+            }
+        }
+        let row = img.row(y);
+        let out = &mut mask[y * w..(y + 1) * w];
+        if bright {
+            // v > mean + offset  ⇔  v·n > sum + offset·n
+            for ((o, &v), &s) in out.iter_mut().zip(row).zip(&buf.vsum) {
+                *o = (v as u32 * n > s + off * n) as u8;
+            }
+        } else {
+            // v < mean − offset  ⇔  (v + offset)·n < sum
+            for ((o, &v), &s) in out.iter_mut().zip(row).zip(&buf.vsum) {
+                *o = ((v as u32 + off) * n < s) as u8;
+            }
+        }
+    }
 }
 
 /// Box-averages the image by an integer factor (for the downscaled segmentation pass).
@@ -115,21 +112,47 @@ mod tests {
                 img.set_pixel(x, y, [30]);
             }
         }
-        let integral = Integral::new(&img);
+        let mut buf = ThresholdBuffers::default();
         let mut mask = Vec::new();
-        adaptive_threshold(&img, &integral, 15, 7, false, &mut mask);
+        adaptive_threshold(&img, 15, 7, false, &mut buf, &mut mask);
         assert_eq!(mask[10 * 40 + 10], 1);
         assert_eq!(mask[5 * 40 + 5], 0);
         // The centre of a large uniform dark area is not darker than its surroundings.
-        adaptive_threshold(&img, &integral, 3, 7, false, &mut mask);
+        adaptive_threshold(&img, 3, 7, false, &mut buf, &mut mask);
         assert_eq!(mask[20 * 40 + 20], 0);
         assert_eq!(mask[10 * 40 + 10], 1);
-        adaptive_threshold(&img, &integral, 15, 7, true, &mut mask);
+        adaptive_threshold(&img, 15, 7, true, &mut buf, &mut mask);
         assert_eq!(
             mask[10 * 40 + 9],
             1,
             "white next to the dark square is bright"
         );
+    }
+
+    #[test]
+    fn running_sums_equal_a_direct_box_mean() {
+        let mut img = GrayImage::filled(23, 17, 0);
+        for y in 0..17 {
+            for x in 0..23 {
+                img.set_pixel(x, y, [((x * 37 + y * 91) % 251) as u8]);
+            }
+        }
+        let (mut buf, mut mask) = (ThresholdBuffers::default(), Vec::new());
+        adaptive_threshold(&img, 7, 5, false, &mut buf, &mut mask);
+        for y in 0..17usize {
+            for x in 0..23usize {
+                let mut sum = 0u32;
+                for dy in -3..=3isize {
+                    for dx in -3..=3isize {
+                        let xx = (x as isize + dx).clamp(0, 22) as usize;
+                        let yy = (y as isize + dy).clamp(0, 16) as usize;
+                        sum += img.get(xx, yy) as u32;
+                    }
+                }
+                let want = ((img.get(x, y) as u32 + 5) * 49 < sum) as u8;
+                assert_eq!(mask[y * 23 + x], want, "({x}, {y})");
+            }
+        }
     }
 
     #[test]
