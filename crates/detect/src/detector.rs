@@ -171,6 +171,21 @@ impl Detector {
         let border = 1;
         let decoded = match decode(img, quad, &self.dictionaries, border, &cfg.decode) {
             Ok(d) => d,
+            // A blurred marker's contour shrinks, so its grid reads wrong near the far cells:
+            // find its true edges first and read again (uniform blobs fail on contrast and are
+            // not retried).
+            Err(DecodeFailure::NoMatch | DecodeFailure::Border) if cfg.refine.enabled => {
+                match self.refine_then_decode(img, quad) {
+                    Some(d) => d,
+                    None => {
+                        report.rejected.push(Rejected {
+                            corners: *quad,
+                            reason: DecodeFailure::NoMatch,
+                        });
+                        return;
+                    }
+                }
+            }
             Err(reason) => {
                 report.rejected.push(Rejected {
                     corners: *quad,
@@ -219,6 +234,28 @@ impl Detector {
             margin: decoded.margin,
             refined,
         });
+    }
+}
+
+impl Detector {
+    /// Refines the quad's edges for each marker size in use and decodes on the result.
+    fn refine_then_decode(
+        &self,
+        img: &GrayImage,
+        quad: &[Point2<f64>; 4],
+    ) -> Option<crate::decode::Decoded> {
+        let mut sizes: Vec<usize> = self.dictionaries.iter().map(|d| d.marker_size()).collect();
+        sizes.sort_unstable();
+        sizes.dedup();
+        for n in sizes {
+            let Some(r) = refine_corners(img, quad, n + 2, &self.config.refine) else {
+                continue;
+            };
+            if let Ok(d) = decode(img, &r, &self.dictionaries, 1, &self.config.decode) {
+                return Some(d);
+            }
+        }
+        None
     }
 }
 

@@ -26,11 +26,11 @@ pub fn refine_corners(
         .map(|i| (q[(i + 1) % 4] - q[i]).norm())
         .fold(f64::MAX, f64::min);
     let cell = side_len / cells as f64;
-    let max_shift = (0.5 * cell).max(2.0);
-    for _ in 0..cfg.iterations.max(1) {
+    let max_shift = cell.max(2.5);
+    for round in 0..cfg.iterations.max(1) {
         let mut lines = [(Point2::origin(), Vector2::zeros()); 4];
         for i in 0..4 {
-            lines[i] = fit_edge(img, q[i], q[(i + 1) % 4], cells, cfg)?;
+            lines[i] = fit_edge(img, q[i], q[(i + 1) % 4], cells, cfg, round == 0)?;
         }
         let mut next = q;
         for i in 0..4 {
@@ -61,6 +61,7 @@ fn fit_edge(
     b: Point2<f64>,
     cells: usize,
     cfg: &RefineConfig,
+    coarse: bool,
 ) -> Option<(Point2<f64>, Vector2<f64>)> {
     let ab = b - a;
     let len = ab.norm();
@@ -80,6 +81,14 @@ fn fit_edge(
         .max(r_in);
     let r = r_out;
     let t0 = ((1.5 * r + 1.0) / len).clamp(0.05, 0.3);
+    // Blur shrinks the thresholded contour; first move the side to the steepest rise of its
+    // mean profile so the band is centred on the edge.
+    let shift = if coarse {
+        coarse_edge_offset(img, a, ab, n_out, cell, t0)
+    } else {
+        0.0
+    };
+    let a = a + n_out * shift;
     // Pixels of the band, from its bounding box.
     let corners = [
         a + ab * t0 - n_out * r,
@@ -137,6 +146,60 @@ fn fit_edge(
         dir = -dir;
     }
     Some((mid + n * rho, dir))
+}
+
+/// Offset along `n_out` (px) of the steepest dark-to-light rise of the side's profile averaged
+/// along it, searched from half a cell inside to one cell outside.
+fn coarse_edge_offset(
+    img: &GrayImage,
+    a: Point2<f64>,
+    ab: Vector2<f64>,
+    n_out: Vector2<f64>,
+    cell: f64,
+    t0: f64,
+) -> f64 {
+    const STEP: f64 = 0.25;
+    const ALONG: usize = 12;
+    let lo = -0.5 * cell - 1.0;
+    let hi = cell + 1.0;
+    let n = ((hi - lo) / STEP) as usize + 1;
+    let profile: Vec<f64> = (0..n)
+        .map(|i| {
+            let s = lo + i as f64 * STEP;
+            (0..ALONG)
+                .map(|j| {
+                    let t = t0 + (1.0 - 2.0 * t0) * (j as f64 + 0.5) / ALONG as f64;
+                    let p = a + ab * t + n_out * s;
+                    img.sample_bilinear(p.x, p.y)
+                })
+                .sum::<f64>()
+                / ALONG as f64
+        })
+        .collect();
+    // Central difference over ±0.5 px.
+    let k = 2;
+    let grad: Vec<f64> = (k..n - k)
+        .map(|i| profile[i + k] - profile[i - k])
+        .collect();
+    let Some((imax, gmax)) = grad.iter().enumerate().max_by(|x, y| x.1.total_cmp(y.1)) else {
+        return 0.0;
+    };
+    if *gmax < 5.0 {
+        return 0.0;
+    }
+    // Parabolic peak.
+    let frac = if imax > 0 && imax + 1 < grad.len() {
+        let (l, c, r) = (grad[imax - 1], grad[imax], grad[imax + 1]);
+        let den = l - 2.0 * c + r;
+        if den.abs() > 1e-12 {
+            (0.5 * (l - r) / den).clamp(-0.5, 0.5)
+        } else {
+            0.0
+        }
+    } else {
+        0.0
+    };
+    lo + (imax + k) as f64 * STEP + frac * STEP
 }
 
 #[inline]

@@ -23,13 +23,12 @@ pub fn adaptive_threshold(
     mask: &mut Vec<u8>,
 ) {
     let (w, h) = (img.width(), img.height());
-    mask.clear();
+    // Every element is overwritten below: only the length must be right (no memset).
     mask.resize(w * h, 0);
     if w == 0 || h == 0 {
         return;
     }
     let r = window / 2;
-    buf.hsum.clear();
     buf.hsum.resize(w * h, 0);
     let clamp_x = |x: isize| x.clamp(0, w as isize - 1) as usize;
     for y in 0..h {
@@ -39,8 +38,24 @@ pub fn adaptive_threshold(
             .map(|k| row[clamp_x(k)] as u32)
             .sum();
         out[0] = acc;
-        for x in 1..w {
-            acc += row[clamp_x(x as isize + r as isize)] as u32;
+        // Columns whose window needs no clamping run without bounds arithmetic.
+        let lo = (r + 1).min(w);
+        let hi = w.saturating_sub(r).max(lo);
+        for x in 1..lo {
+            acc += row[clamp_x((x + r) as isize)] as u32;
+            acc -= row[0] as u32;
+            out[x] = acc;
+        }
+        if hi > lo {
+            let adds = &row[lo + r..hi + r];
+            let subs = &row[lo - r - 1..hi - r - 1];
+            for ((o, &a), &s) in out[lo..hi].iter_mut().zip(adds).zip(subs) {
+                acc = acc + a as u32 - s as u32;
+                *o = acc;
+            }
+        }
+        for x in hi.max(1)..w {
+            acc += row[w - 1] as u32;
             acc -= row[clamp_x(x as isize - r as isize - 1)] as u32;
             out[x] = acc;
         }
@@ -60,8 +75,9 @@ pub fn adaptive_threshold(
         if y > 0 {
             let add = clamp_y(y as isize + r as isize) * w;
             let sub = clamp_y(y as isize - r as isize - 1) * w;
-            for x in 0..w {
-                buf.vsum[x] = buf.vsum[x] + buf.hsum[add + x] - buf.hsum[sub + x];
+            let (add, sub) = (&buf.hsum[add..add + w], &buf.hsum[sub..sub + w]);
+            for ((v, a), s) in buf.vsum.iter_mut().zip(add).zip(sub) {
+                *v = *v + a - s;
             }
         }
         let row = img.row(y);
@@ -138,19 +154,23 @@ mod tests {
             }
         }
         let (mut buf, mut mask) = (ThresholdBuffers::default(), Vec::new());
-        adaptive_threshold(&img, 7, 5, false, &mut buf, &mut mask);
-        for y in 0..17usize {
-            for x in 0..23usize {
-                let mut sum = 0u32;
-                for dy in -3..=3isize {
-                    for dx in -3..=3isize {
-                        let xx = (x as isize + dx).clamp(0, 22) as usize;
-                        let yy = (y as isize + dy).clamp(0, 16) as usize;
-                        sum += img.get(xx, yy) as u32;
+        for window in [3usize, 7, 21, 51] {
+            let r = (window / 2) as isize;
+            adaptive_threshold(&img, window, 5, false, &mut buf, &mut mask);
+            for y in 0..17usize {
+                for x in 0..23usize {
+                    let mut sum = 0u32;
+                    for dy in -r..=r {
+                        for dx in -r..=r {
+                            let xx = (x as isize + dx).clamp(0, 22) as usize;
+                            let yy = (y as isize + dy).clamp(0, 16) as usize;
+                            sum += img.get(xx, yy) as u32;
+                        }
                     }
+                    let n = (window * window) as u32;
+                    let want = ((img.get(x, y) as u32 + 5) * n < sum) as u8;
+                    assert_eq!(mask[y * 23 + x], want, "window {window} at ({x}, {y})");
                 }
-                let want = ((img.get(x, y) as u32 + 5) * 49 < sum) as u8;
-                assert_eq!(mask[y * 23 + x], want, "({x}, {y})");
             }
         }
     }

@@ -188,9 +188,20 @@ impl Dictionary {
     /// `max_errors` bits differ. Ties go to the lower id. (OpenCV returns the first id within
     /// range instead, which can be the wrong one when `max_errors` ≥ half the distance.)
     pub fn identify(&self, observed: u64, max_errors: u32) -> Option<Match> {
+        // rot^r(code) = observed  ⇔  code = rot^(4−r)(observed): rotate the observation once
+        // instead of every code.
+        let o = rotations(observed, self.marker_size);
         let mut best: Option<Match> = None;
         for (id, &code) in self.codes.iter().enumerate() {
-            let (distance, rotation) = best_rotation(code, observed, self.marker_size);
+            let mut distance = u32::MAX;
+            let mut rotation = 0u8;
+            for r in 0..4 {
+                let d = hamming(code, o[(4 - r) % 4]);
+                if d < distance {
+                    distance = d;
+                    rotation = r as u8;
+                }
+            }
             if distance <= max_errors && best.is_none_or(|b| distance < b.distance) {
                 best = Some(Match {
                     id,

@@ -1,0 +1,55 @@
+//! The `tagtrail` binary: parses arguments, calls one function per subcommand, prints the
+//! error chain once and exits with a documented code.
+//!
+//! Exit codes: 0 success, 1 the command ran but some inputs failed (reported), 2 error.
+
+use clap::{Parser, Subcommand};
+
+mod cmd;
+
+/// tagtrail: see robots through ArUco markers.
+#[derive(Parser)]
+#[command(name = "tagtrail", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Marker dictionaries and printable markers, sheets, boards and arenas.
+    Markers(cmd::markers::Args),
+    /// Built-in arenas and layout files.
+    Arena(cmd::arena::Args),
+    /// Detect markers in images.
+    Detect(cmd::detect::Args),
+    /// Render synthetic images and sequences with exact ground truth.
+    Render(cmd::render::Args),
+}
+
+fn main() {
+    // A closed pipe (`tagtrail ... | head`) ends the program quietly, as other Unix tools do,
+    // instead of panicking inside println!.
+    #[cfg(unix)]
+    // SAFETY: restoring the default disposition of SIGPIPE before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Markers(a) => cmd::markers::run(a),
+        Command::Arena(a) => cmd::arena::run(a),
+        Command::Detect(a) => cmd::detect::run(a),
+        Command::Render(a) => cmd::render::run(a),
+    };
+    match result {
+        Ok(code) => std::process::exit(code),
+        Err(e) => {
+            eprintln!("tagtrail: error: {e}");
+            for cause in e.chain().skip(1) {
+                eprintln!("  caused by: {cause}");
+            }
+            std::process::exit(2);
+        }
+    }
+}
