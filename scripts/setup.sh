@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # Installs what the default build and tests need beyond the Rust toolchain. Idempotent.
-# Today: nothing but a C/C++ compiler for openh264's bundled source (Debian: g++), which the
-# machine usually has. Optional features name their own packages in docs/video.md.
+# A C/C++ compiler for openh264's bundled source (Debian: g++), and poppler-utils, with which
+# the PDF tests check our output in a real PDF renderer (they skip, saying so, without it).
+# Optional features name their own packages in docs/video.md.
 set -euo pipefail
 need=()
 command -v c++ >/dev/null 2>&1 || need+=(g++)
 command -v make >/dev/null 2>&1 || need+=(make)
+command -v pdftoppm >/dev/null 2>&1 || need+=(poppler-utils)
 if [ ${#need[@]} -gt 0 ]; then
   if [ "$(id -u)" = 0 ]; then SUDO=""; else SUDO="sudo"; fi
   $SUDO apt-get update -qq

@@ -11,6 +11,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::{Dictionary, MarkersError};
 
+/// Most markers a layout may hold (far more than any dictionary has ids).
+pub const MAX_MARKERS: usize = 100_000;
+
 /// A whole layout file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -322,11 +325,51 @@ impl Layout {
                                 pts.len(),
                             ));
                         }
-                        TrackElement::Arc { radius, .. } => positive("track arc radius", *radius)?,
+                        TrackElement::Arc {
+                            radius,
+                            start,
+                            sweep,
+                            center,
+                        } => {
+                            positive("track arc radius", *radius)?;
+                            if !(start.is_finite()
+                                && sweep.is_finite()
+                                && center.iter().all(|v| v.is_finite()))
+                                || sweep.abs() > 4.0 * std::f64::consts::PI
+                            {
+                                return Err(MarkersError::invalid(
+                                    "track arc",
+                                    "finite, with |sweep| at most 4π",
+                                    format!("start {start}, sweep {sweep}"),
+                                ));
+                            }
+                        }
+                        TrackElement::Line(pts) if pts.iter().flatten().any(|v| !v.is_finite()) => {
+                            return Err(MarkersError::invalid(
+                                "track line",
+                                "finite points",
+                                "a NaN or infinite coordinate",
+                            ));
+                        }
                         _ => {}
                     }
                 }
             }
+        }
+        // Count before expanding, so that a malformed file cannot exhaust memory.
+        let mut count = self.markers.len() as u128;
+        for g in &self.grids {
+            count += g.markers_x as u128 * g.markers_y as u128;
+        }
+        if let Some(c) = &self.charuco {
+            count += c.squares_x as u128 * c.squares_y as u128;
+        }
+        if count > MAX_MARKERS as u128 {
+            return Err(MarkersError::invalid(
+                "number of markers",
+                format!("at most {MAX_MARKERS}"),
+                count,
+            ));
         }
         let placed = self.placed_markers();
         let mut ids: Vec<usize> = placed.iter().map(|m| m.id).collect();
@@ -604,6 +647,29 @@ mod tests {
                 .contains("placed twice")
         );
         assert!(Layout::from_toml_str("name = 1").is_err());
+    }
+
+    #[test]
+    fn huge_or_non_finite_layouts_are_rejected_without_expanding() {
+        let base = "name = \"t\"\ndictionary = \"DICT_5X5_250\"\nsize = [1.0, 1.0]\n";
+        let huge = format!(
+            "{base}[[grid]]\nmarkers_x = 100000000\nmarkers_y = 100000000\nmarker = 0.01\nseparation = 0.0\n"
+        );
+        assert!(
+            Layout::from_toml_str(&huge)
+                .unwrap_err()
+                .to_string()
+                .contains("number of markers")
+        );
+        let arc = format!(
+            "{base}[track]\nwidth = 0.02\n[[track.path]]\nelements = [{{ arc = {{ center = [0.5, 0.5], radius = 0.1, start = 0.0, sweep = 1e300 }} }}]\n"
+        );
+        assert!(
+            Layout::from_toml_str(&arc)
+                .unwrap_err()
+                .to_string()
+                .contains("track arc")
+        );
     }
 
     #[test]
