@@ -118,9 +118,25 @@ pub struct DetectConfig {
     pub decode: DecodeConfig,
     /// Corner refinement.
     pub refine: RefineConfig,
-    /// Segment an image downscaled by this integer factor (1 = full resolution), then refine
-    /// at full resolution: the ArUco3 idea, for speed on large frames. Default 1.
+    /// Segment an image downscaled by at least this integer factor (1 = full resolution),
+    /// then decode and refine at full resolution: the ArUco3 idea. Default 1.
     pub segmentation_downscale: usize,
+    /// Images of more pixels than this are segmented at half resolution at least (0 =
+    /// never). Default 1 000 000, so 1080p and 4K frames are segmented at half resolution;
+    /// tiny markers (under ~12 px a side) are then lost, which `accurate` avoids.
+    pub segmentation_max_pixels: usize,
+}
+
+impl DetectConfig {
+    /// The segmentation downscale factor used for a `width`×`height` image.
+    pub fn downscale_for(&self, width: usize, height: usize) -> usize {
+        let mut f = self.segmentation_downscale.max(1);
+        if self.segmentation_max_pixels > 0 && width * height > self.segmentation_max_pixels {
+            f = f.max(2);
+        }
+        // Never segment an image smaller than 8 px a side.
+        f.min((width.min(height) / 8).max(1))
+    }
 }
 
 impl Default for DetectConfig {
@@ -131,6 +147,7 @@ impl Default for DetectConfig {
             decode: DecodeConfig::default(),
             refine: RefineConfig::default(),
             segmentation_downscale: 1,
+            segmentation_max_pixels: 1_000_000,
         }
     }
 }

@@ -93,6 +93,9 @@ pub enum DecodeFailure {
     Border,
     /// No code within the correction distance.
     NoMatch,
+    /// No code within the correction distance, but one within twice that (plus two bits):
+    /// what a real marker read on slightly wrong corners looks like, worth a second look.
+    NearMiss,
 }
 
 /// Reads the quad against every dictionary (grouped by marker size, sampled once per size).
@@ -159,6 +162,12 @@ pub fn decode(
             {
                 let max_errors =
                     (d.max_correction_bits() as f64 * cfg.error_correction_rate).floor() as u32;
+                if best.is_none()
+                    && failure != DecodeFailure::NearMiss
+                    && d.identify(code, 2 * max_errors + 2).is_some()
+                {
+                    failure = DecodeFailure::NearMiss;
+                }
                 if let Some(mt) = d.identify(code, max_errors)
                     && best.as_ref().is_none_or(|b| mt.distance < b.hamming)
                 {

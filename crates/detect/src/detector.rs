@@ -8,7 +8,7 @@ use crate::DetectError;
 use crate::config::DetectConfig;
 use crate::decode::{DecodeFailure, decode, order_corners};
 use crate::quad::fit_quad;
-use crate::refine::refine_corners;
+use crate::refine::{refine_corners, snap_quad};
 use crate::segment::{components, trace_outer};
 use crate::threshold::{ThresholdBuffers, adaptive_threshold, downscale};
 
@@ -96,10 +96,7 @@ impl Detector {
             return report;
         }
         // 1. The image to segment: full resolution or downscaled (corners are mapped back).
-        let factor = cfg
-            .segmentation_downscale
-            .min(img.width().min(img.height()) / 8)
-            .max(1);
+        let factor = cfg.downscale_for(img.width(), img.height());
         let small;
         let seg_img = if factor > 1 {
             small = downscale(img, factor);
@@ -169,14 +166,15 @@ impl Detector {
     ) {
         let cfg = &self.config;
         let border = 1;
-        let decoded = match decode(img, quad, &self.dictionaries, border, &cfg.decode) {
-            Ok(d) => d,
+        // `base` is the quad that read: the contour's, or its sides snapped to the edges.
+        let (decoded, base) = match decode(img, quad, &self.dictionaries, border, &cfg.decode) {
+            Ok(d) => (d, *quad),
             // A blurred marker's contour shrinks, so its grid reads wrong near the far cells:
-            // find its true edges first and read again (uniform blobs fail on contrast and are
-            // not retried).
-            Err(DecodeFailure::NoMatch | DecodeFailure::Border) if cfg.refine.enabled => {
-                match self.refine_then_decode(img, quad) {
-                    Some(d) => d,
+            // snap the sides to the edges and read again (uniform blobs fail on contrast and
+            // are not retried).
+            Err(DecodeFailure::NoMatch | DecodeFailure::NearMiss | DecodeFailure::Border) => {
+                match self.snap_then_decode(img, quad) {
+                    Some(found) => found,
                     None => {
                         report.rejected.push(Rejected {
                             corners: *quad,
@@ -194,6 +192,7 @@ impl Detector {
                 return;
             }
         };
+        let quad = &base;
         let cells = self.dictionaries[decoded.dictionary].marker_size() + 2 * border;
         let mut corners = *quad;
         let mut refined = false;
@@ -238,21 +237,21 @@ impl Detector {
 }
 
 impl Detector {
-    /// Refines the quad's edges for each marker size in use and decodes on the result.
-    fn refine_then_decode(
+    /// Snaps the quad's sides to their edges for each marker size in use and decodes again.
+    fn snap_then_decode(
         &self,
         img: &GrayImage,
         quad: &[Point2<f64>; 4],
-    ) -> Option<crate::decode::Decoded> {
+    ) -> Option<(crate::decode::Decoded, [Point2<f64>; 4])> {
         let mut sizes: Vec<usize> = self.dictionaries.iter().map(|d| d.marker_size()).collect();
         sizes.sort_unstable();
         sizes.dedup();
         for n in sizes {
-            let Some(r) = refine_corners(img, quad, n + 2, &self.config.refine) else {
+            let Some(r) = snap_quad(img, quad, n + 2) else {
                 continue;
             };
             if let Ok(d) = decode(img, &r, &self.dictionaries, 1, &self.config.decode) {
-                return Some(d);
+                return Some((d, r));
             }
         }
         None

@@ -51,8 +51,37 @@ pub fn refine_corners(
     Some(q)
 }
 
+/// Moves each side of a quad to the steepest rise of its mean profile (a few hundred bilinear
+/// samples per side, no fitting): cheap enough to try on every quad that failed to decode,
+/// which is how blurred markers whose thresholded contour shrank get read.
+pub fn snap_quad(
+    img: &GrayImage,
+    quad: &[Point2<f64>; 4],
+    cells: usize,
+) -> Option<[Point2<f64>; 4]> {
+    let mut lines = [(Point2::origin(), Vector2::zeros()); 4];
+    for i in 0..4 {
+        let (a, b) = (quad[i], quad[(i + 1) % 4]);
+        let ab = b - a;
+        let len = ab.norm();
+        if len < 3.0 {
+            return None;
+        }
+        let d = ab / len;
+        let n_out = Vector2::new(d.y, -d.x);
+        let cell = len / cells as f64;
+        let shift = coarse_edge_offset(img, a, ab, n_out, cell, 0.15);
+        lines[i] = (a + n_out * shift, d);
+    }
+    let mut out = *quad;
+    for i in 0..4 {
+        out[i] = intersect(lines[(i + 3) % 4], lines[i])?;
+    }
+    Some(out)
+}
+
 /// Most pixels used per edge; longer edges are subsampled along their length.
-const MAX_EDGE_SAMPLES: usize = 400;
+const MAX_EDGE_SAMPLES: usize = 300;
 
 /// The edge line of side `a → b` as (point, unit direction).
 fn fit_edge(
@@ -89,47 +118,9 @@ fn fit_edge(
         0.0
     };
     let a = a + n_out * shift;
-    // Pixels of the band, from its bounding box.
-    let corners = [
-        a + ab * t0 - n_out * r,
-        a + ab * t0 + n_out * r,
-        a + ab * (1.0 - t0) - n_out * r,
-        a + ab * (1.0 - t0) + n_out * r,
-    ];
-    let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
-    for c in &corners {
-        x0 = x0.min(c.x);
-        y0 = y0.min(c.y);
-        x1 = x1.max(c.x);
-        y1 = y1.max(c.y);
-    }
-    let xs = (
-        x0.floor().max(0.0) as usize,
-        (x1.ceil() as usize).min(img.width().saturating_sub(1)),
-    );
-    let ys = (
-        y0.floor().max(0.0) as usize,
-        (y1.ceil() as usize).min(img.height().saturating_sub(1)),
-    );
-    let area = ((xs.1 + 1).saturating_sub(xs.0)) * ((ys.1 + 1).saturating_sub(ys.0));
-    let stride = (area / (MAX_EDGE_SAMPLES * 3)).max(1);
-    let mut samples: Vec<(Point2<f64>, f64)> = Vec::new();
-    let mut k = 0usize;
-    for y in ys.0..=ys.1 {
-        for x in xs.0..=xs.1 {
-            k += 1;
-            if !k.is_multiple_of(stride) {
-                continue;
-            }
-            let p = Point2::new(x as f64, y as f64);
-            let v = p - a;
-            let t = v.dot(&d) / len;
-            let s = v.dot(&n_out);
-            if t >= t0 && t <= 1.0 - t0 && s >= -r_in && s <= r_out {
-                samples.push((p, img.get(x, y) as f64));
-            }
-        }
-    }
+    // Pixels of the band, walked line by line across the edge (rows for a mostly horizontal
+    // edge, columns for a vertical one) so that the cost follows the band, not its bounding box.
+    let mut samples = band_pixels(img, a, ab, n_out, t0, r_in, r_out);
     if samples.len() < 8 {
         return None;
     }
@@ -148,6 +139,63 @@ fn fit_edge(
     Some((mid + n * rho, dir))
 }
 
+/// Raw pixels `(centre, value)` of the band `t ∈ [t0, 1−t0]`, `s ∈ [−r_in, r_out]` around the
+/// side `a + t·ab`, at most about `MAX_EDGE_SAMPLES` of them (lines are skipped evenly).
+fn band_pixels(
+    img: &GrayImage,
+    a: Point2<f64>,
+    ab: Vector2<f64>,
+    n_out: Vector2<f64>,
+    t0: f64,
+    r_in: f64,
+    r_out: f64,
+) -> Vec<(Point2<f64>, f64)> {
+    let len = ab.norm();
+    let d = ab / len;
+    let horizontal = d.x.abs() >= d.y.abs();
+    // Walk the major axis (u) line by line; the minor axis (v) spans the band on each line.
+    let (ua, va, du, dv, nv, w_u, w_v) = if horizontal {
+        (a.x, a.y, d.x, d.y, n_out.y, img.width(), img.height())
+    } else {
+        (a.y, a.x, d.y, d.x, n_out.x, img.height(), img.width())
+    };
+    let (u_start, u_end) = {
+        let (p, q) = (ua + du * len * t0, ua + du * len * (1.0 - t0));
+        (p.min(q), p.max(q))
+    };
+    let lines = (u_end - u_start).max(0.0) as usize + 1;
+    // On a line the band is (r_in + r_out) / |n_v| pixels tall.
+    let per_line = ((r_in + r_out) / nv.abs().max(0.3)).ceil() as usize + 2;
+    let stride = (lines * per_line / MAX_EDGE_SAMPLES).max(1);
+    let mut out = Vec::with_capacity((lines / stride + 1) * per_line);
+    let lo_u = u_start.ceil().max(0.0) as usize;
+    let hi_u = (u_end.floor().max(-1.0) as isize).min(w_u as isize - 1);
+    let mut u = lo_u as isize;
+    while u <= hi_u {
+        // Where the side crosses this line, and the band's extent along v.
+        let v_line = va + (u as f64 - ua) * dv / du;
+        let half = (r_in.max(r_out)) / nv.abs().max(0.3) + 1.0;
+        let v0 = (v_line - half).floor().max(0.0) as usize;
+        let v1 = ((v_line + half).ceil() as isize).min(w_v as isize - 1);
+        for v in v0 as isize..=v1 {
+            let (x, y) = if horizontal {
+                (u as usize, v as usize)
+            } else {
+                (v as usize, u as usize)
+            };
+            let p = Point2::new(x as f64, y as f64);
+            let rel = p - a;
+            let t = rel.dot(&d) / len;
+            let sd = rel.dot(&n_out);
+            if t >= t0 && t <= 1.0 - t0 && sd >= -r_in && sd <= r_out {
+                out.push((p, img.get(x, y) as f64));
+            }
+        }
+        u += stride as isize;
+    }
+    out
+}
+
 /// Offset along `n_out` (px) of the steepest dark-to-light rise of the side's profile averaged
 /// along it, searched from half a cell inside to one cell outside.
 fn coarse_edge_offset(
@@ -159,9 +207,10 @@ fn coarse_edge_offset(
     t0: f64,
 ) -> f64 {
     const STEP: f64 = 0.25;
-    const ALONG: usize = 12;
-    let lo = -0.5 * cell - 1.0;
-    let hi = cell + 1.0;
+    const ALONG: usize = 10;
+    // Blur moves a thresholded contour by a few pixels at most, whatever the marker size.
+    let lo = -(0.5 * cell).min(3.0) - 1.0;
+    let hi = cell.min(4.0) + 1.0;
     let n = ((hi - lo) / STEP) as usize + 1;
     let profile: Vec<f64> = (0..n)
         .map(|i| {

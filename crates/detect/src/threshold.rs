@@ -99,18 +99,19 @@ pub fn adaptive_threshold(
 /// Box-averages the image by an integer factor (for the downscaled segmentation pass).
 pub fn downscale(img: &GrayImage, factor: usize) -> GrayImage {
     let (w, h) = (img.width() / factor, img.height() / factor);
-    let mut data = Vec::with_capacity(w * h);
+    let mut data = vec![0u8; w * h];
     let n = (factor * factor) as u32;
-    for y in 0..h {
-        for x in 0..w {
-            let mut acc = 0u32;
-            for dy in 0..factor {
-                let row = img.row(y * factor + dy);
-                for dx in 0..factor {
-                    acc += row[x * factor + dx] as u32;
-                }
+    let mut acc = vec![0u32; w];
+    for (y, out) in data.chunks_exact_mut(w.max(1)).enumerate().take(h) {
+        acc.iter_mut().for_each(|a| *a = 0);
+        for dy in 0..factor {
+            let row = &img.row(y * factor + dy)[..w * factor];
+            for (a, px) in acc.iter_mut().zip(row.chunks_exact(factor)) {
+                *a += px.iter().map(|&v| v as u32).sum::<u32>();
             }
-            data.push(((acc + n / 2) / n) as u8);
+        }
+        for (o, &a) in out.iter_mut().zip(&acc) {
+            *o = ((a + n / 2) / n) as u8;
         }
     }
     GrayImage::from_vec(w, h, data).expect("size matches")
