@@ -1,12 +1,12 @@
 //! Sub-pixel corners as intersections of the four edge lines.
 //!
 //! Each side's edge is fitted to the raw pixels of a band around it (no interpolation, so no
-//! interpolation bias): intensity `I = B + C·σ((n·p − ρ)/w)` with `σ` the logistic function,
-//! fitted by Levenberg-Marquardt over the line `(φ, ρ)`, the levels `B`, `C` and the edge width
-//! `w`. The pixels' area sampling and any symmetric blur make the profile symmetric about the
-//! true edge, so the fitted `ρ` is unbiased, and the levels come from the same fit rather than
-//! from samples that the marker's inner cells or a neighbour may brighten. Adjacent sides
-//! intersect at the corners.
+//! interpolation bias): intensity `I = B + C·R(n·p − ρ; σ)`, where `R` is a step blurred by a
+//! Gaussian of `σ` and averaged over a square pixel (see [`ramp`]), fitted by
+//! Levenberg-Marquardt over the line `(φ, ρ)`, the levels `B`, `C` and the blur `σ`. The model
+//! is what a camera sees of a straight edge, so `ρ` is unbiased even for sharp axis-aligned
+//! edges, and the levels come from the same fit rather than from samples that the marker's
+//! inner cells or a neighbour may brighten. Adjacent sides intersect at the corners.
 
 use nalgebra::{Matrix5, Point2, Vector2, Vector5};
 use tagtrail_image::GrayImage;
@@ -130,7 +130,7 @@ fn fit_edge(
         s.0 = Point2::from(s.0 - mid);
     }
     let phi0 = n_out.y.atan2(n_out.x);
-    let (phi, rho) = fit_logistic_edge(&samples, phi0, r_in, r_out)?;
+    let (phi, rho) = fit_edge_model(&samples, phi0, r_in, r_out)?;
     let n = Vector2::new(phi.cos(), phi.sin());
     let mut dir = Vector2::new(-n.y, n.x);
     if dir.dot(&d) < 0.0 {
@@ -251,13 +251,46 @@ fn coarse_edge_offset(
     lo + (imax + k) as f64 * STEP + frac * STEP
 }
 
-#[inline]
-fn logistic(z: f64) -> f64 {
-    1.0 / (1.0 + (-z).exp())
+/// The profile of a straight edge seen by square pixels: a unit step blurred by a Gaussian
+/// of `sigma` and averaged over a pixel, `R(s) = ∫ Φ((s+u)/σ) du` for `u ∈ [−½, ½]`, which is
+/// `σ·(G(a) − G(b))` with `a = (s+½)/σ`, `b = (s−½)/σ` and `G(z) = z·Φ(z) + φ(z)`. Returns
+/// `(R, ∂R/∂s, ∂R/∂σ)`; the last two are `Φ(a) − Φ(b)` and `φ(a) − φ(b)`. Unlike a logistic,
+/// this fits an axis-aligned sharp edge (one intermediate pixel per row) without bias.
+fn ramp(s: f64, sigma: f64) -> (f64, f64, f64) {
+    let a = (s + 0.5) / sigma;
+    let b = (s - 0.5) / sigma;
+    let (ca, cb) = (norm_cdf(a), norm_cdf(b));
+    let (pa, pb) = (norm_pdf(a), norm_pdf(b));
+    let g = |z: f64, c: f64, p: f64| z * c + p;
+    (sigma * (g(a, ca, pa) - g(b, cb, pb)), ca - cb, pa - pb)
 }
 
-/// Levenberg-Marquardt on `I = B + C·logistic((n(φ)·p − ρ)/w)`; returns `(φ, ρ)`.
-fn fit_logistic_edge(
+#[inline]
+fn norm_pdf(z: f64) -> f64 {
+    0.398_942_280_401_432_7 * (-0.5 * z * z).exp()
+}
+
+/// Standard normal CDF via erfc (W. J. Cody's rational approximations are overkill here:
+/// the Numerical Recipes `erfcc` Chebyshev fit has relative error below 1.2e-7).
+fn norm_cdf(z: f64) -> f64 {
+    let x = -z * std::f64::consts::FRAC_1_SQRT_2;
+    let t = 1.0 / (1.0 + 0.5 * x.abs());
+    let y = t
+        * (-x * x - 1.265_512_23
+            + t * (1.000_023_68
+                + t * (0.374_091_96
+                    + t * (0.096_784_18
+                        + t * (-0.186_288_06
+                            + t * (0.278_868_07
+                                + t * (-1.135_203_98
+                                    + t * (1.488_515_87 + t * (-0.822_152_23 + t * 0.170_872_77)))))))))
+            .exp();
+    let erfc = if x >= 0.0 { y } else { 2.0 - y };
+    0.5 * erfc
+}
+
+/// Levenberg-Marquardt on `I = B + C·R(n(φ)·p − ρ; σ)`; returns `(φ, ρ)`.
+fn fit_edge_model(
     samples: &[(Point2<f64>, f64)],
     phi0: f64,
     r_in: f64,
@@ -270,8 +303,8 @@ fn fit_logistic_edge(
     if hi - lo < 10.0 {
         return None;
     }
-    // x = [φ, ρ, B, C, w]
-    let mut x = Vector5::new(phi0, 0.0, lo, hi - lo, 0.6);
+    // x = [φ, ρ, B, C, σ]
+    let mut x = Vector5::new(phi0, 0.0, lo, hi - lo, 0.5);
     // One pass gives the cost and the normal equations at x.
     let eval = |x: &Vector5<f64>| -> (f64, Matrix5<f64>, Vector5<f64>) {
         let n = Vector2::new(x[0].cos(), x[0].sin());
@@ -280,12 +313,11 @@ fn fit_logistic_edge(
         let mut jtr = Vector5::<f64>::zeros();
         let mut cost = 0.0;
         for (p, v) in samples {
-            let z = (n.dot(&p.coords) - x[1]) / x[4];
-            let l = logistic(z);
-            let dl = l * (1.0 - l);
-            let res = x[2] + x[3] * l - v;
-            let g = x[3] * dl / x[4];
-            let j = Vector5::new(g * dn.dot(&p.coords), -g, 1.0, l, -g * z);
+            let sd = n.dot(&p.coords) - x[1];
+            let (r, dr_ds, dr_dsigma) = ramp(sd, x[4]);
+            let res = x[2] + x[3] * r - v;
+            let g = x[3] * dr_ds;
+            let j = Vector5::new(g * dn.dot(&p.coords), -g, 1.0, r, x[3] * dr_dsigma);
             jtj += j * j.transpose();
             jtr += j * res;
             cost += res * res;
@@ -303,8 +335,8 @@ fn fit_logistic_edge(
             break;
         };
         let mut xn = x - step;
-        // Area sampling alone blurs an edge to about this logistic width.
-        xn[4] = xn[4].clamp(0.15, r_out.max(0.5));
+        // σ → 0 is the bare pixel ramp; the lower bound only keeps the model smooth.
+        xn[4] = xn[4].clamp(0.02, r_out.max(0.5));
         xn[3] = xn[3].clamp(1.0, 2.0 * (hi - lo) + 20.0);
         let (cn, jn, rn) = eval(&xn);
         if cn < cost {
