@@ -26,7 +26,7 @@ def run_tagtrail(binary, set_dir, truth, threads):
     out, ms = {}, []
     wall = 0.0
     for dicts, files in groups.items():
-        cmd = [binary, "detect", "--threads", str(threads), "--json", "-"]
+        cmd = [binary, "detect", "--threads", str(threads), "--json", "-"] + (["--config", os.environ["TT_CONFIG"]] if os.environ.get("TT_CONFIG") else [])
         for d in dicts:
             cmd += ["--dict", d]
         t0 = time.perf_counter()

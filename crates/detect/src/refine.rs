@@ -283,7 +283,8 @@ fn norm_cdf(z: f64) -> f64 {
                         + t * (-0.186_288_06
                             + t * (0.278_868_07
                                 + t * (-1.135_203_98
-                                    + t * (1.488_515_87 + t * (-0.822_152_23 + t * 0.170_872_77)))))))))
+                                    + t * (1.488_515_87
+                                        + t * (-0.822_152_23 + t * 0.170_872_77)))))))))
             .exp();
     let erfc = if x >= 0.0 { y } else { 2.0 - y };
     0.5 * erfc
@@ -326,7 +327,7 @@ fn fit_edge_model(
     };
     let (mut cost, mut jtj, mut jtr) = eval(&x);
     let mut lambda = 1e-3;
-    for _ in 0..20 {
+    for _ in 0..12 {
         let mut a = jtj;
         for i in 0..5 {
             a[(i, i)] = a[(i, i)] * (1.0 + lambda) + 1e-12;

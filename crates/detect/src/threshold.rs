@@ -101,6 +101,21 @@ pub fn downscale(img: &GrayImage, factor: usize) -> GrayImage {
     let (w, h) = (img.width() / factor, img.height() / factor);
     let mut data = vec![0u8; w * h];
     let n = (factor * factor) as u32;
+    if factor == 2 {
+        // The common case, written so that it vectorises.
+        for (y, out) in data.chunks_exact_mut(w.max(1)).enumerate().take(h) {
+            let r0 = &img.row(2 * y)[..2 * w];
+            let r1 = &img.row(2 * y + 1)[..2 * w];
+            for ((o, a), b) in out
+                .iter_mut()
+                .zip(r0.chunks_exact(2))
+                .zip(r1.chunks_exact(2))
+            {
+                *o = ((a[0] as u16 + a[1] as u16 + b[0] as u16 + b[1] as u16 + 2) >> 2) as u8;
+            }
+        }
+        return GrayImage::from_vec(w, h, data).expect("size matches");
+    }
     let mut acc = vec![0u32; w];
     for (y, out) in data.chunks_exact_mut(w.max(1)).enumerate().take(h) {
         acc.iter_mut().for_each(|a| *a = 0);
