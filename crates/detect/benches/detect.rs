@@ -49,7 +49,7 @@ fn frame(width: u32, height: u32, degraded: bool) -> GrayImage {
         let tilt = UnitQuaternion::from_euler_angles(
             rng.range(-1.0, 1.0),
             rng.range(-1.0, 1.0),
-            rng.range(0.0, 6.28),
+            rng.range(0.0, std::f64::consts::TAU),
         );
         planes.push(Plane {
             name: format!("m{k}"),
