@@ -69,6 +69,43 @@ def run_opencv(set_dir, truth, threads):
     return out, ms, (time.perf_counter() - w0) * 1e3 / len(truth)
 
 
+LOCUS_FAMILIES = {
+    "DICT_4X4_50": "ArUco4x4_50",
+    "DICT_6X6_250": "ArUco6x6_250",
+    "DICT_APRILTAG_36h11": "AprilTag36h11",
+    "DICT_ARUCO_MIP_36h12": "ArUcoMip36h12",
+}
+
+
+def run_locus(set_dir, truth, threads):
+    """locus-tag on the images whose dictionaries it supports; its corners put pixel centres
+    at +0.5, so 0.5 px is subtracted. Returns (truth subset, found, ms, wall) or None."""
+    try:
+        import locus
+    except ImportError:
+        return None
+    subset = [t for t in truth if all(d in LOCUS_FAMILIES for d in t["dicts"])]
+    if not subset:
+        return None
+    detectors = {}
+    out, ms = {}, []
+    w0 = time.perf_counter()
+    for t in subset:
+        img = cv2.imread(os.path.join(set_dir, t["file"]), cv2.IMREAD_GRAYSCALE)
+        key = tuple(t["dicts"])
+        if key not in detectors:
+            fams = [getattr(locus.TagFamily, LOCUS_FAMILIES[d]) for d in key]
+            detectors[key] = locus.Detector(families=fams, threads=threads)
+        t0 = time.perf_counter()
+        b = detectors[key].detect(img)
+        ms.append((time.perf_counter() - t0) * 1e3)
+        names = {LOCUS_FAMILIES[d]: d for d in key}
+        dict_of = (lambda i: key[0]) if len(key) == 1 else None
+        out[t["file"]] = [(dict_of(i), int(i), np.asarray(c, dtype=float) - 0.5) for i, c in zip(b.ids, b.corners)]
+        del names
+    return subset, out, ms, (time.perf_counter() - w0) * 1e3 / len(subset)
+
+
 def evaluate(truth, found):
     n_true = n_hit = n_fp = 0
     errs = []
@@ -129,9 +166,16 @@ def main():
         _, _, cv_wall = run_opencv(set_dir, truth, cores)
         rows = [("tagtrail", evaluate(truth, tt), np.median(tt_ms), tt_wall),
                 ("opencv", evaluate(truth, cv), np.median(cv_ms), cv_wall)]
+        lo = run_locus(set_dir, truth, 1)
+        if lo is not None and all(len(t["dicts"]) == 1 for t in lo[0]):
+            lo_all = run_locus(set_dir, truth, cores)
+            sub, found, lo_ms, _ = lo
+            label = "locus" if len(sub) == len(truth) else f"locus*"
+            rows.append((label, evaluate(sub, found), np.median(lo_ms), lo_all[3]))
         for det, m, t1, ta in rows:
             print(f"{name:<14} {det:<9} {m['recall']:>7.3f} {m['fp']:>4d} {m['rmse']:>6.3f} {m['median']:>7.3f} {m['p95']:>6.3f} {t1:>8.2f} {ta:>8.2f}")
         ratios.append((name, rows[0][2] / rows[1][2], rows[0][3] / rows[1][3]))
+    print("locus* = locus-tag on the images of the dictionaries it supports (not DICT_ARUCO_ORIGINAL)")
     print()
     print("time ratio tagtrail/OpenCV (lower is better):")
     for name, r1, ra in ratios:
