@@ -71,6 +71,57 @@ fn line_distance(p: Point2<f64>, a: Point2<f64>, b: Point2<f64>) -> f64 {
     (ab.x * (p.y - a.y) - ab.y * (p.x - a.x)).abs() / len
 }
 
+/// The quad of four extreme contour points: the farthest pair, then on each of the two
+/// chains between them the point farthest from their chord. `None` unless every contour
+/// point lies within `tol` of the quad's sides.
+fn extreme_quad(c: &[Point2<f64>], tol: f64) -> Option<Vec<usize>> {
+    let n = c.len();
+    if n < 8 {
+        return None;
+    }
+    let far = |from: usize| -> usize {
+        (0..n)
+            .max_by(|&a, &b| {
+                (c[a] - c[from])
+                    .norm_squared()
+                    .total_cmp(&(c[b] - c[from]).norm_squared())
+            })
+            .unwrap_or(0)
+    };
+    let a = far(0);
+    let b = far(a);
+    let (i0, i1) = if a < b { (a, b) } else { (b, a) };
+    let farthest_on = |range: &mut dyn Iterator<Item = usize>| -> Option<usize> {
+        range.max_by(|&x, &y| {
+            line_distance(c[x], c[i0], c[i1]).total_cmp(&line_distance(c[y], c[i0], c[i1]))
+        })
+    };
+    let j = farthest_on(&mut (i0 + 1..i1))?;
+    let k = farthest_on(&mut (i1 + 1..n).chain(0..i0))?;
+    let mut idx = vec![i0, j, i1, k];
+    idx.sort_unstable();
+    // Every point within `tol` of the nearest side.
+    let q: Vec<Point2<f64>> = idx.iter().map(|&i| c[i]).collect();
+    let ok = c.iter().all(|p| {
+        (0..4)
+            .map(|s| segment_distance(*p, q[s], q[(s + 1) % 4]))
+            .fold(f64::MAX, f64::min)
+            <= tol
+    });
+    ok.then_some(idx)
+}
+
+fn segment_distance(p: Point2<f64>, a: Point2<f64>, b: Point2<f64>) -> f64 {
+    let ab = b - a;
+    let len2 = ab.norm_squared();
+    let t = if len2 > 0.0 {
+        ((p - a).dot(&ab) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p - (a + ab * t)).norm()
+}
+
 /// Signed area with y down: positive when the polygon runs clockwise on screen.
 pub fn signed_area(q: &[Point2<f64>]) -> f64 {
     let n = q.len();
@@ -91,9 +142,11 @@ pub fn fit_quad(
 ) -> Option<[Point2<f64>; 4]> {
     let perimeter = contour.len() as f64;
     let eps = (perimeter * cfg.approx_rate).max(1.0);
-    let idx = approx_closed(contour, eps);
+    let mut idx = approx_closed(contour, eps);
     if idx.len() != 4 {
-        return None;
+        // Blur rounds the corners of small contours into extra vertices: fall back to the
+        // four extreme points when every contour point stays near that quad.
+        idx = extreme_quad(contour, (perimeter * cfg.approx_rate * 1.5).max(1.5))?;
     }
     let mut q = [
         contour[idx[0]],
