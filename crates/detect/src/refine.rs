@@ -39,7 +39,8 @@ pub fn refine_corners(
         }
         let moved = (0..4).map(|i| (next[i] - q[i]).norm()).fold(0.0, f64::max);
         q = next;
-        if moved < 0.005 {
+        // Bands re-centred by less than a tenth of a pixel would fit the same pixels.
+        if moved < 0.1 {
             break;
         }
     }
@@ -259,35 +260,31 @@ fn coarse_edge_offset(
 fn ramp(s: f64, sigma: f64) -> (f64, f64, f64) {
     let a = (s + 0.5) / sigma;
     let b = (s - 0.5) / sigma;
-    let (ca, cb) = (norm_cdf(a), norm_cdf(b));
-    let (pa, pb) = (norm_pdf(a), norm_pdf(b));
+    let (ca, pa) = norm_cdf_pdf(a);
+    let (cb, pb) = norm_cdf_pdf(b);
     let g = |z: f64, c: f64, p: f64| z * c + p;
     (sigma * (g(a, ca, pa) - g(b, cb, pb)), ca - cb, pa - pb)
 }
 
+/// Standard normal CDF and PDF from one exponential: Abramowitz & Stegun 7.1.26 for erf
+/// (absolute error below 1.5e-7) shares `exp(−z²/2)` with the density.
 #[inline]
-fn norm_pdf(z: f64) -> f64 {
-    0.398_942_280_401_432_7 * (-0.5 * z * z).exp()
-}
-
-/// Standard normal CDF via erfc (W. J. Cody's rational approximations are overkill here:
-/// the Numerical Recipes `erfcc` Chebyshev fit has relative error below 1.2e-7).
-fn norm_cdf(z: f64) -> f64 {
-    let x = -z * std::f64::consts::FRAC_1_SQRT_2;
-    let t = 1.0 / (1.0 + 0.5 * x.abs());
-    let y = t
-        * (-x * x - 1.265_512_23
-            + t * (1.000_023_68
-                + t * (0.374_091_96
-                    + t * (0.096_784_18
-                        + t * (-0.186_288_06
-                            + t * (0.278_868_07
-                                + t * (-1.135_203_98
-                                    + t * (1.488_515_87
-                                        + t * (-0.822_152_23 + t * 0.170_872_77)))))))))
-            .exp();
-    let erfc = if x >= 0.0 { y } else { 2.0 - y };
-    0.5 * erfc
+fn norm_cdf_pdf(z: f64) -> (f64, f64) {
+    const P: f64 = 0.327_591_1;
+    const A: [f64; 5] = [
+        0.254_829_592,
+        -0.284_496_736,
+        1.421_413_741,
+        -1.453_152_027,
+        1.061_405_429,
+    ];
+    let x = z.abs() * std::f64::consts::FRAC_1_SQRT_2;
+    let e = (-0.5 * z * z).exp();
+    let t = 1.0 / (1.0 + P * x);
+    let poly = t * (A[0] + t * (A[1] + t * (A[2] + t * (A[3] + t * A[4]))));
+    let half_erfc = 0.5 * poly * e;
+    let cdf = if z >= 0.0 { 1.0 - half_erfc } else { half_erfc };
+    (cdf, 0.398_942_280_401_432_7 * e)
 }
 
 /// Levenberg-Marquardt on `I = B + C·R(n(φ)·p − ρ; σ)`; returns `(φ, ρ)`.
