@@ -22,7 +22,35 @@ pub fn sample_cells(img: &GrayImage, quad: &[Point2<f64>; 4], m: usize) -> Optio
         Point2::new(mf, mf),
         Point2::new(0.0, mf),
     ];
-    let h = Homography::from_4_points(&square, quad).ok()?;
+    let h = Homography::from_4_points(&square, quad).ok()?.0;
+    let (w, hgt) = (img.width(), img.height());
+    if w < 2 || hgt < 2 {
+        return None;
+    }
+    let data = img.as_bytes();
+    let (xmax, ymax) = ((w - 1) as f64, (hgt - 1) as f64);
+    // Inlined homography and clamped bilinear sampling: this loop runs for every candidate.
+    let sample = |u: f64, v: f64| -> Option<f64> {
+        let zw = h[(2, 0)] * u + h[(2, 1)] * v + h[(2, 2)];
+        if zw.abs() < 1e-12 {
+            return None;
+        }
+        let x = ((h[(0, 0)] * u + h[(0, 1)] * v + h[(0, 2)]) / zw).clamp(0.0, xmax);
+        let y = ((h[(1, 0)] * u + h[(1, 1)] * v + h[(1, 2)]) / zw).clamp(0.0, ymax);
+        if !(x.is_finite() && y.is_finite()) {
+            return None;
+        }
+        let (x0, y0) = ((x as usize).min(w - 2), (y as usize).min(hgt - 2));
+        let (fx, fy) = (x - x0 as f64, y - y0 as f64);
+        let i = y0 * w + x0;
+        let (a, b, c, d) = (
+            data[i] as f64,
+            data[i + 1] as f64,
+            data[i + w] as f64,
+            data[i + w + 1] as f64,
+        );
+        Some((a + (b - a) * fx) * (1.0 - fy) + (c + (d - c) * fx) * fy)
+    };
     let mut out = Vec::with_capacity(m * m);
     for r in 0..m {
         for c in 0..m {
@@ -31,8 +59,7 @@ pub fn sample_cells(img: &GrayImage, quad: &[Point2<f64>; 4], m: usize) -> Optio
                 for sx in 0..SAMPLES {
                     let u = c as f64 + 0.25 + 0.5 * (sx as f64 + 0.5) / SAMPLES as f64;
                     let v = r as f64 + 0.25 + 0.5 * (sy as f64 + 0.5) / SAMPLES as f64;
-                    let p = h.apply(&Point2::new(u, v))?;
-                    acc += img.sample_bilinear(p.x, p.y);
+                    acc += sample(u, v)?;
                 }
             }
             out.push(acc / (SAMPLES * SAMPLES) as f64);
