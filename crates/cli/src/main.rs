@@ -25,6 +25,14 @@ enum Command {
     Detect(cmd::detect::Args),
     /// Render synthetic images and sequences with exact ground truth.
     Render(cmd::render::Args),
+    /// Calibrate a camera from a chessboard, ChArUco board, marker board or the arena.
+    Calibrate(cmd::calibrate::Args),
+    /// Judge line-follower runs (trace files) against an ideal path: metrics, ranking, report.
+    Evaluate(cmd::evaluate::Args),
+    /// Judge and rank many runs into a report directory (page, metrics, plots).
+    Rank(cmd::rank::Args),
+    /// The ideal path: extract it from an image of the arena, or check an ideal file.
+    Ideal(cmd::ideal::Args),
 }
 
 fn main() {
@@ -41,6 +49,10 @@ fn main() {
         Command::Arena(a) => cmd::arena::run(a),
         Command::Detect(a) => cmd::detect::run(a),
         Command::Render(a) => cmd::render::run(a),
+        Command::Calibrate(a) => cmd::calibrate::run(a),
+        Command::Evaluate(a) => cmd::evaluate::run(a),
+        Command::Rank(a) => cmd::rank::run(a),
+        Command::Ideal(a) => cmd::ideal::run(a),
     };
     match result {
         Ok(code) => std::process::exit(code),

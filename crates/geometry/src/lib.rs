@@ -12,6 +12,8 @@ pub mod camera;
 pub mod error;
 /// Plane-to-image homographies: estimation from point pairs and application.
 pub mod homography;
+/// Analytic derivatives of the projection (point, intrinsics, distortion) for solvers.
+pub mod jacobian;
 /// Rigid poses (`Isometry3<f64>`) and rotation-vector helpers.
 pub mod pose;
 /// A small, value-stable pseudo random generator so every simulation is reproducible.

@@ -13,5 +13,7 @@ pub mod image;
 pub mod layout;
 /// A minimal reader for OpenCV FileStorage YAML.
 pub mod opencv_yaml;
+/// Run traces and ideal paths (e-Yantra files, CSV, JSON, SVG).
+pub mod trace;
 
 pub use error::IoError;

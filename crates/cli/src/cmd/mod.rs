@@ -1,6 +1,10 @@
 //! One module per subcommand; each exposes `Args` and `run(Args) -> anyhow::Result<i32>`.
 
 pub mod arena;
+pub mod calibrate;
 pub mod detect;
+pub mod evaluate;
+pub mod ideal;
 pub mod markers;
+pub mod rank;
 pub mod render;
