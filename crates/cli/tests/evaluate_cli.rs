@@ -205,8 +205,8 @@ fn evaluate_ranks_runs_and_writes_the_metrics_contract() {
     assert!(csv.starts_with("file,rank,tied,finished,completion"));
     let page = std::fs::read_to_string(&html).unwrap();
     assert!(
-        page.contains("<svg") && page.contains("cut.csv") && !page.contains("http://")
-            || page.contains("xmlns=\"http://www.w3.org/2000/svg\"")
+        page.contains("<svg") && page.contains("cut.csv"),
+        "plots and runs"
     );
     assert!(
         !page.contains("<script") && !page.contains("src=\"http"),

@@ -66,7 +66,7 @@ pub fn report_html(summary: &Summary, runs: &[RunEntry], plots_max: usize) -> St
         let _ = write!(h, "<div class=\"warn\">Track: {}</div>", esc(w));
     }
     // Ranking table.
-    h.push_str("<h2>Ranking</h2><div class=\"scroll\"><table><tr><th>rank</th><th class=\"l\">run</th><th>finished</th><th>start</th><th>completion</th><th>skipped cm</th><th>error cm·s</th><th>time s</th><th>mean dev. cm</th><th>max dev. cm</th><th>off track s</th><th>episodes</th><th>registration shift cm</th></tr>");
+    h.push_str("<h2>Ranking</h2><div class=\"scroll\"><table><tr><th>rank</th><th class=\"l\">run</th><th>finished</th><th>start</th><th>completion</th><th>skipped cm</th><th>error cm·s</th><th>time s</th><th>mean dev. cm</th><th>max dev. cm</th><th>off s</th><th>episodes</th><th>reg. shift cm</th></tr>");
     for (i, e) in runs.iter().enumerate() {
         match e.outcome {
             Ok(r) => {
