@@ -2,6 +2,7 @@
 //! shape filters. Corners come out clockwise on screen (y down), starting anywhere.
 
 use nalgebra::Point2;
+use tagtrail_geometry::segment::segment_distance;
 
 use crate::config::QuadConfig;
 
@@ -109,17 +110,6 @@ fn extreme_quad(c: &[Point2<f64>], tol: f64) -> Option<Vec<usize>> {
             <= tol
     });
     ok.then_some(idx)
-}
-
-fn segment_distance(p: Point2<f64>, a: Point2<f64>, b: Point2<f64>) -> f64 {
-    let ab = b - a;
-    let len2 = ab.norm_squared();
-    let t = if len2 > 0.0 {
-        ((p - a).dot(&ab) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (p - (a + ab * t)).norm()
 }
 
 /// Signed area with y down: positive when the polygon runs clockwise on screen.

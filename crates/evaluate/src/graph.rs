@@ -497,14 +497,7 @@ pub(crate) fn polyline_distance(pts: &[Point2<f64>], p: Point2<f64>) -> f64 {
 
 /// Distance from `p` to segment `a`-`b` and the fraction of the closest point.
 pub(crate) fn segment_distance(a: Point2<f64>, b: Point2<f64>, p: Point2<f64>) -> (f64, f64) {
-    let d = b - a;
-    let l2 = d.norm_squared();
-    let t = if l2 > 0.0 {
-        ((p - a).dot(&d) / l2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    ((a + d * t - p).norm(), t)
+    tagtrail_geometry::segment::closest_on_segment(p, a, b)
 }
 
 #[derive(PartialEq)]

@@ -18,6 +18,8 @@ pub mod jacobian;
 pub mod pose;
 /// A small, value-stable pseudo random generator so every simulation is reproducible.
 pub mod rng;
+/// Point-to-segment distance and closest point.
+pub mod segment;
 
 pub use camera::{CameraModel, Distortion};
 pub use error::GeometryError;

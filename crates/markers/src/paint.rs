@@ -3,6 +3,7 @@
 //! here is pixel-based, so edges are exact at any resolution.
 
 use nalgebra::Point2;
+use tagtrail_geometry::segment::segment_distance;
 
 use crate::layout::{Layout, PlacedMarker};
 use crate::{Dictionary, MarkersError, marker_cells};
@@ -203,17 +204,6 @@ impl PaintedMarker {
         let row = (((h - ly) / self.placed.side * n as f64) as usize).min(n - 1);
         Some(self.cells[row * n + col])
     }
-}
-
-fn segment_distance(p: Point2<f64>, a: Point2<f64>, b: Point2<f64>) -> f64 {
-    let ab = b - a;
-    let len2 = ab.norm_squared();
-    let t = if len2 > 0.0 {
-        ((p - a).dot(&ab) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (p - (a + ab * t)).norm()
 }
 
 #[cfg(test)]
