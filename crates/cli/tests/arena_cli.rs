@@ -1,33 +1,17 @@
 //! `tagtrail arena`: built-in layouts as TOML that reads back to the same layout, summaries,
 //! and the import of e-Yantra ideal files (with the frame correction of the 2012 arena).
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+
+use common::{fresh_dir, s, tagtrail, text};
 
 use tagtrail_markers::{Layout, builtin};
 
-fn tagtrail(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tagtrail"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
+/// A fresh directory for one test's files.
 fn dir(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("arena-cli")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
+    fresh_dir("arena-cli", name)
 }
 
 #[test]

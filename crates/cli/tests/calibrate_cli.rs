@@ -3,33 +3,17 @@
 //! mixed resolutions, too few views, a malformed layout) is an error or warning that names the
 //! file, never a panic or a silently wrong camera.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+
+use common::{fresh_dir, s, tagtrail, text};
 
 use tagtrail_image::GrayImage;
 
-fn tagtrail(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tagtrail"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
+/// A fresh directory for one test's files.
 fn dir(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("calibrate-cli")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
+    fresh_dir("calibrate-cli", name)
 }
 
 fn photos() -> Option<Vec<String>> {

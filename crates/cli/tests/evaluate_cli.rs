@@ -3,36 +3,21 @@
 //! directory, the page in headless Chromium, and the real e-Yantra data (skipped, saying
 //! SKIPPED, when `../shared/data` is absent).
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
+
+use common::{fresh_dir, s, tagtrail, text};
 
 use serde_json::Value;
 use tagtrail_evaluate::synth::{SynthRun, synth_trace};
 use tagtrail_evaluate::{EvaluateConfig, Evaluator, GraphOptions, TrackGraph};
 use tagtrail_io::trace::{TraceRow, write_trace};
 
-fn tagtrail(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tagtrail"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
+/// A fresh directory for one test's files.
 fn dir(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("evaluate-cli")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
+    fresh_dir("evaluate-cli", name)
 }
 
 fn data() -> Option<PathBuf> {

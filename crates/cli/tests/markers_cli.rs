@@ -2,30 +2,18 @@
 //! pixel for pixel, as an 8-bit grayscale PNG), the other outputs, and errors that exit 2
 //! with a message instead of panicking.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+
+use std::path::PathBuf;
+use std::process::Output;
+
+use common::{fresh_dir, s, tagtrail};
 
 use tagtrail_markers::{Dictionary, marker_image};
 
-fn tagtrail(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tagtrail"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
 /// A fresh directory for one test's files.
 fn dir(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("markers-cli")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
+    fresh_dir("markers-cli", name)
 }
 
 fn stderr(o: &Output) -> String {
