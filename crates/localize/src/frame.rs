@@ -1,0 +1,209 @@
+//! One frame, on its own: detect the markers, estimate the camera pose from the arena markers,
+//! recover arena markers the detector rejected where the pose says they are, and find the
+//! robot marker. Pure: image in, observation out, so frames can run in parallel.
+
+use tagtrail_detect::{Detection, Detector, Rejected};
+use tagtrail_geometry::CameraModel;
+use tagtrail_geometry::nalgebra::Point2;
+use tagtrail_image::GrayImage;
+use tagtrail_markers::Layout;
+
+use crate::camera_pose::{ArenaPose, MarkerSighting, estimate_arena_pose};
+use crate::config::LocalizeConfig;
+use crate::record::{FrameRecord, RecordInput, make_record};
+use crate::{ArenaMap, LocalizeError};
+
+/// What one frame shows.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrameObservation {
+    /// Frame index.
+    pub frame: u64,
+    /// Timestamp, seconds.
+    pub time: f64,
+    /// Arena markers seen (detected, then recovered).
+    pub arena: Vec<MarkerSighting>,
+    /// How many of `arena` were recovered from rejected quads.
+    pub recovered: usize,
+    /// The frame's own camera pose.
+    pub pose: Option<ArenaPose>,
+    /// The robot marker's corners (TL, TR, BR, BL), pixels.
+    pub robot: Option<[Point2<f64>; 4]>,
+}
+
+/// A configured localizer: arena map, camera, detector and settings.
+#[derive(Debug, Clone)]
+pub struct Localizer {
+    /// The arena.
+    pub map: ArenaMap,
+    /// The camera.
+    pub camera: CameraModel,
+    /// The settings.
+    pub config: LocalizeConfig,
+    detector: Detector,
+}
+
+fn area(c: &[Point2<f64>; 4]) -> f64 {
+    let mut a = 0.0;
+    for k in 0..4 {
+        a += c[k].x * c[(k + 1) % 4].y - c[(k + 1) % 4].x * c[k].y;
+    }
+    a.abs() / 2.0
+}
+
+impl Localizer {
+    /// Checks the layout, the camera and the settings once.
+    pub fn new(
+        layout: &Layout,
+        camera: &CameraModel,
+        config: &LocalizeConfig,
+    ) -> Result<Self, LocalizeError> {
+        config.validate()?;
+        camera
+            .validate()
+            .map_err(|e| LocalizeError::InvalidConfig {
+                field: "camera",
+                expected: "a valid camera model",
+                value: e.to_string(),
+            })?;
+        let map = ArenaMap::new(layout)?;
+        let detector = Detector::new(
+            config.detect.clone(),
+            vec![map.dictionary.clone(), map.robot_dictionary.clone()],
+        )?;
+        Ok(Localizer {
+            map,
+            camera: *camera,
+            config: config.clone(),
+            detector,
+        })
+    }
+
+    /// Splits detections into arena sightings and the robot marker (the largest if several).
+    fn sort_detections(
+        &self,
+        detections: &[Detection],
+    ) -> (Vec<MarkerSighting>, Option<[Point2<f64>; 4]>) {
+        let same_dict = self.map.dictionary.name() == self.map.robot_dictionary.name();
+        let mut arena: Vec<MarkerSighting> = vec![];
+        let mut robot: Option<[Point2<f64>; 4]> = None;
+        for d in detections {
+            let is_robot = d.id == self.map.robot.id
+                && (d.dictionary == 1 || (same_dict && d.dictionary == 0));
+            if is_robot {
+                if robot.is_none_or(|r| area(&d.corners) > area(&r)) {
+                    robot = Some(d.corners);
+                }
+            } else if d.dictionary == 0
+                && self.map.corners(d.id).is_some()
+                && !arena.iter().any(|s| s.id == d.id)
+            {
+                arena.push(MarkerSighting {
+                    id: d.id,
+                    corners: d.corners,
+                });
+            }
+        }
+        (arena, robot)
+    }
+
+    /// Arena markers the pose projects where the detector rejected a quad (a blurred or
+    /// partly shaded marker whose bits did not read).
+    fn recover(
+        &self,
+        pose: &ArenaPose,
+        seen: &[MarkerSighting],
+        rejected: &[Rejected],
+    ) -> Vec<MarkerSighting> {
+        let tol = self.config.arena.recover_tolerance;
+        let mut out = vec![];
+        for id in self.map.ids() {
+            if seen.iter().any(|s| s.id == id) {
+                continue;
+            }
+            let world = self.map.corners(id).expect("listed id");
+            let Some(proj) = world
+                .iter()
+                .map(|p| self.camera.project(&(pose.t_camera_world * p)))
+                .collect::<Option<Vec<Point2<f64>>>>()
+            else {
+                continue;
+            };
+            let side = area(&[proj[0], proj[1], proj[2], proj[3]]).sqrt();
+            if side < self.config.detect.quad.min_side_px
+                || !proj.iter().all(|q| self.camera.contains(q))
+            {
+                continue;
+            }
+            let limit = tol * side;
+            for r in rejected {
+                // Rejected corners have no known rotation: try the four.
+                let best = (0..4)
+                    .map(|shift| {
+                        (0..4)
+                            .map(|k| (r.corners[(k + shift) % 4] - proj[k]).norm())
+                            .fold(0.0, f64::max)
+                    })
+                    .enumerate()
+                    .min_by(|a, b| a.1.total_cmp(&b.1));
+                if let Some((shift, worst)) = best
+                    && worst < limit
+                {
+                    out.push(MarkerSighting {
+                        id,
+                        corners: std::array::from_fn(|k| r.corners[(k + shift) % 4]),
+                    });
+                    break;
+                }
+            }
+        }
+        out
+    }
+
+    /// Observes one frame.
+    pub fn observe(&self, frame: u64, time: f64, image: &GrayImage) -> FrameObservation {
+        let report = self.detector.detect_report(image);
+        let (mut arena, robot) = self.sort_detections(&report.detections);
+        let mut pose = estimate_arena_pose(&self.camera, &self.map, &arena, &self.config.arena);
+        let mut recovered = 0;
+        if self.config.arena.recover_missing
+            && let Some(p) = &pose
+        {
+            let extra = self.recover(p, &arena, &report.rejected);
+            if !extra.is_empty() {
+                recovered = extra.len();
+                arena.extend(extra);
+                pose = estimate_arena_pose(&self.camera, &self.map, &arena, &self.config.arena)
+                    .or(pose);
+            }
+        }
+        FrameObservation {
+            frame,
+            time,
+            arena,
+            recovered,
+            pose,
+            robot,
+        }
+    }
+
+    /// The record of a frame under its own camera pose.
+    pub fn record(&self, obs: &FrameObservation) -> FrameRecord {
+        make_record(
+            &self.camera,
+            &self.map,
+            &self.config.confidence,
+            &RecordInput {
+                frame: obs.frame,
+                time: obs.time,
+                arena_detected: obs.arena.len(),
+                arena_used: obs.pose.as_ref().map_or(0, |p| p.inliers.len()),
+                pose: obs
+                    .pose
+                    .as_ref()
+                    .map(|p| (&p.t_camera_world, p.rms, p.covariance.as_ref())),
+                robot_corners: obs.robot.as_ref(),
+                period: None,
+            },
+        )
+    }
+}
