@@ -90,6 +90,66 @@ pub enum VideoError {
         /// The decoder's or the NAL parser's message.
         message: String,
     },
+    /// FFmpeg could not open the file or find a decoder for its video stream (`ffmpeg` feature).
+    #[error("{}: ffmpeg cannot read this file: {message}", path.display())]
+    Ffmpeg {
+        /// The file.
+        path: PathBuf,
+        /// FFmpeg's message and what it was doing.
+        message: String,
+    },
+    /// The demuxer or decoder rejected the data of a frame (`ffmpeg` feature). The frames
+    /// before it were delivered.
+    #[error(
+        "{}: {codec} data is corrupt at frame {frame} (decode order{}): {message}",
+        path.display(),
+        at_byte(*offset)
+    )]
+    Damaged {
+        /// The file.
+        path: PathBuf,
+        /// The codec's name as FFmpeg gives it, e.g. `hevc`.
+        codec: String,
+        /// Packet number of the stream in decode order, from 0.
+        frame: u64,
+        /// Byte offset of the packet in the file, if the demuxer knows it.
+        offset: Option<u64>,
+        /// FFmpeg's message.
+        message: String,
+    },
+    /// The data ends before the last frame the container promises (`ffmpeg` feature): its index
+    /// lists more frames, or its header a longer duration. The frames before it were delivered.
+    #[error(
+        "{}: file is truncated: the data ends at frame {frame} (decode order), but {promised}; \
+         the file is {file_len} bytes long",
+        path.display()
+    )]
+    EndsEarly {
+        /// The file.
+        path: PathBuf,
+        /// The first frame (decode order, from 0) whose data is missing or cut.
+        frame: u64,
+        /// What the container promised, e.g. `the index lists 20 frames`.
+        promised: String,
+        /// The file's length in bytes.
+        file_len: u64,
+    },
+    /// A capture device could not be opened or read (`webcam` feature).
+    #[error("{}: webcam: {message}", device.display())]
+    Webcam {
+        /// The device, e.g. `/dev/video0`.
+        device: PathBuf,
+        /// What failed.
+        message: String,
+    },
+    /// The input needs a cargo feature this build does not have.
+    #[error("{what} needs the `{feature}` feature: rebuild with `--features {feature}`")]
+    FeatureDisabled {
+        /// What was asked for, naming the input.
+        what: String,
+        /// The cargo feature (of `tagtrail-video`, and of the `tagtrail` CLI package).
+        feature: &'static str,
+    },
     /// An image file of a folder or list could not be decoded.
     #[error("{}: cannot decode image: {message}", path.display())]
     Image {
@@ -153,6 +213,11 @@ pub enum VideoError {
         /// The encoder's message.
         message: String,
     },
+}
+
+/// `, packet at byte N` when the offset is known.
+fn at_byte(offset: Option<u64>) -> String {
+    offset.map_or(String::new(), |o| format!(", packet at byte {o}"))
 }
 
 impl VideoError {

@@ -1,5 +1,7 @@
 //! Frame sources and an H.264 MP4 writer for tagtrail, in pure cargo (no system libraries):
 //! OpenH264 is compiled from its bundled source and the MP4 boxes are read and written here.
+//! Optional features: `ffmpeg` (`FfmpegSource`: HEVC and every other codec, through the
+//! system's FFmpeg) and `webcam` (`WebcamSource`: V4L2 capture devices on Linux).
 //!
 //! An edge crate: it opens files. Only the CLI, tests and benches use it; algorithm crates take
 //! the [`Frame`]s' images. See `docs/video.md` for formats, limits and measured speed.
@@ -32,6 +34,12 @@ mod avcc;
 mod bmff;
 /// The crate's error type.
 mod error;
+/// FFmpeg's pixel formats to gray images (the `ffmpeg` feature).
+#[cfg(feature = "ffmpeg")]
+mod ffmpeg_luma;
+/// Any codec and container through the system's FFmpeg (the `ffmpeg` feature).
+#[cfg(feature = "ffmpeg")]
+mod ffmpeg_read;
 /// Image sequences: explicit lists and naturally sorted folders.
 mod folder;
 /// Gray images to H.264 samples with OpenH264.
@@ -54,10 +62,17 @@ mod sample_table;
 mod source;
 /// The SPS fields needed to know the luma range.
 mod sps;
+/// V4L2 capture devices (the `webcam` feature, Linux).
+#[cfg(feature = "webcam")]
+mod webcam;
 
 pub use error::VideoError;
+#[cfg(feature = "ffmpeg")]
+pub use ffmpeg_read::{FfmpegConfig, FfmpegInfo, FfmpegSource};
 pub use folder::{ImageFolder, ImageList};
 pub use mp4_read::{Mp4Info, Mp4Source};
 pub use mp4_write::{DEFAULT_BITRATE_1080P30, Mp4Writer, Mp4WriterConfig, WrittenVideo};
 pub use natural::natural_cmp;
-pub use source::{Frame, FrameSource, open_source};
+pub use source::{Frame, FrameSource, SourceOptions, VideoDecoder, open_source, open_source_with};
+#[cfg(feature = "webcam")]
+pub use webcam::{WebcamConfig, WebcamSource};

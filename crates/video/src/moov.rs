@@ -207,24 +207,25 @@ fn edit_list(payload: &[u8], movie_timescale: u32, media_timescale: u32) -> Resu
 /// Names a non-H.264 video codec and says what would decode it.
 pub(crate) fn codec_hint(codec: FourCc) -> (String, &'static str) {
     let code = fourcc_str(codec);
+    // With the ffmpeg feature, `open_source` falls back to FfmpegSource for these files.
+    let other: &'static str = if cfg!(feature = "ffmpeg") {
+        "is not read by Mp4Source (H.264 only); open it with FfmpegSource or open_source"
+    } else {
+        "is not supported by this build (H.264 only): build with the ffmpeg feature"
+    };
     match &codec {
         b"hvc1" | b"hev1" | b"dvh1" | b"dvhe" => (
             format!("HEVC/H.265 ({code})"),
-            "needs the ffmpeg feature (planned, not in this build); re-encode meanwhile: \
-             ffmpeg -i IN -c:v libx264 -crf 12 OUT.mp4",
+            if cfg!(feature = "ffmpeg") {
+                "needs the ffmpeg feature's FfmpegSource (open_source picks it)"
+            } else {
+                "needs the ffmpeg feature (scripts/setup.sh --ffmpeg, then build with --features \
+                 ffmpeg); or re-encode: ffmpeg -i IN -c:v libx264 -crf 12 OUT.mp4"
+            },
         ),
-        b"av01" => (
-            format!("AV1 ({code})"),
-            "is not supported (H.264 only without the planned ffmpeg feature)",
-        ),
-        b"vp08" | b"vp09" => (
-            format!("VP8/VP9 ({code})"),
-            "is not supported (H.264 only without the planned ffmpeg feature)",
-        ),
-        _ => (
-            format!("'{code}'"),
-            "is not supported (H.264 only without the planned ffmpeg feature)",
-        ),
+        b"av01" => (format!("AV1 ({code})"), other),
+        b"vp08" | b"vp09" => (format!("VP8/VP9 ({code})"), other),
+        _ => (format!("'{code}'"), other),
     }
 }
 
