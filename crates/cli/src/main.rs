@@ -33,6 +33,10 @@ enum Command {
     Rank(cmd::rank::Args),
     /// The ideal path: extract it from an image of the arena, or check an ideal file.
     Ideal(cmd::ideal::Args),
+    /// Video of the arena to the robot's trace (camera pose per frame, robot on its plane).
+    Localize(cmd::localize::Args),
+    /// One shot: calibrate from the video's arena markers when no camera is given, then localize.
+    Track(cmd::track::Args),
 }
 
 fn main() {
@@ -53,6 +57,8 @@ fn main() {
         Command::Evaluate(a) => cmd::evaluate::run(a),
         Command::Rank(a) => cmd::rank::run(a),
         Command::Ideal(a) => cmd::ideal::run(a),
+        Command::Localize(a) => cmd::localize::run(a),
+        Command::Track(a) => cmd::track::run(a),
     };
     match result {
         Ok(code) => std::process::exit(code),

@@ -21,6 +21,8 @@ pub mod calibrate;
 pub mod camera_pose;
 /// Settings.
 pub mod config;
+/// Annotated pictures of frames.
+pub mod draw;
 /// Errors.
 pub mod error;
 /// A fixed camera's still periods.

@@ -5,6 +5,8 @@ pub mod calibrate;
 pub mod detect;
 pub mod evaluate;
 pub mod ideal;
+pub mod localize;
 pub mod markers;
 pub mod rank;
 pub mod render;
+pub mod track;
