@@ -7,7 +7,7 @@
 //! written, the message says where); 2 error (bad input, arena never seen, ...).
 
 use std::collections::VecDeque;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use tagtrail_detect::DetectConfig;
@@ -22,7 +22,7 @@ use tagtrail_localize::{
     SmoothConfig, Trace, localize,
 };
 use tagtrail_markers::Layout;
-use tagtrail_video::{FrameSource, Mp4Writer};
+use tagtrail_video::{FrameSource, Mp4Writer, SourceOptions, VideoDecoder};
 
 /// Arguments of `tagtrail localize`.
 #[derive(clap::Args)]
@@ -48,13 +48,24 @@ pub struct Common {
     #[arg(
         long,
         value_name = "FILE",
-        required_unless_present = "images",
-        conflicts_with = "images"
+        required_unless_present_any = ["images", "webcam"],
+        conflicts_with_all = ["images", "webcam"]
     )]
     pub video: Option<PathBuf>,
     /// Folder of images (PNG/JPEG), in natural order.
-    #[arg(long, value_name = "DIR")]
+    #[arg(long, value_name = "DIR", conflicts_with = "webcam")]
     pub images: Option<PathBuf>,
+    /// Webcam number N (/dev/videoN; needs the `webcam` feature). The trace is written when
+    /// the stream ends.
+    #[arg(long, value_name = "N")]
+    pub webcam: Option<u32>,
+    /// Video decoder: auto (OpenH264 for H.264 MP4, FFmpeg for the rest when built in),
+    /// openh264, ffmpeg (needs the `ffmpeg` feature).
+    #[arg(long, default_value = "auto", value_parser = ["auto", "openh264", "ffmpeg"])]
+    pub decoder: String,
+    /// FFmpeg decoder threads (0 = FFmpeg chooses, one per core).
+    #[arg(long, default_value_t = 1)]
+    pub ffmpeg_threads: usize,
     /// Frame rate of an image folder (timestamps = index / fps).
     #[arg(long, default_value_t = 30.0)]
     pub fps: f64,
@@ -84,12 +95,13 @@ pub struct Common {
 }
 
 impl Common {
-    /// The input path and whether it is a video.
-    pub fn input(&self) -> &Path {
-        self.video
-            .as_deref()
-            .or(self.images.as_deref())
-            .expect("clap requires one")
+    /// The input path (a webcam is its device file).
+    pub fn input(&self) -> PathBuf {
+        match (&self.video, &self.images, self.webcam) {
+            (Some(p), _, _) | (None, Some(p), _) => p.clone(),
+            (None, None, Some(n)) => PathBuf::from(format!("/dev/video{n}")),
+            _ => unreachable!("clap requires one input"),
+        }
     }
 
     /// Opens the input.
@@ -98,7 +110,16 @@ impl Common {
         if self.images.is_some() && !path.is_dir() {
             anyhow::bail!("--images {}: not a folder", path.display());
         }
-        tagtrail_video::open_source(path, self.fps)
+        let options = SourceOptions {
+            image_fps: self.fps,
+            decoder: match self.decoder.as_str() {
+                "openh264" => VideoDecoder::OpenH264,
+                "ffmpeg" => VideoDecoder::Ffmpeg,
+                _ => VideoDecoder::Auto,
+            },
+            ffmpeg_threads: self.ffmpeg_threads,
+        };
+        tagtrail_video::open_source_with(&path, &options)
             .with_context(|| format!("opening {}", path.display()))
     }
 

@@ -45,12 +45,14 @@ pub fn run(args: Args) -> Result<i32> {
                 .camera
         }
         None => {
-            let path = args
-                .calibration_video
-                .clone()
-                .unwrap_or_else(|| args.common.input().to_path_buf());
-            let mut cal_source = tagtrail_video::open_source(&path, args.common.fps)
-                .with_context(|| format!("opening {}", path.display()))?;
+            let (path, mut cal_source) = match &args.calibration_video {
+                Some(p) => (
+                    p.clone(),
+                    tagtrail_video::open_source(p, args.common.fps)
+                        .with_context(|| format!("opening {}", p.display()))?,
+                ),
+                None => (args.common.input(), args.common.open()?),
+            };
             let select = SelectConfig {
                 max_frames: args.calibration_frames,
                 ..Default::default()
