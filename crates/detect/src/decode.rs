@@ -123,6 +123,9 @@ pub enum DecodeFailure {
     /// No code within the correction distance, but one within twice that (plus two bits):
     /// what a real marker read on slightly wrong corners looks like, worth a second look.
     NearMiss,
+    /// The cell centres read a code, but the pixels between them show edges the code does not
+    /// have: a finer pattern read through a coarse grid (see [`crate::verify`]).
+    PatternMismatch,
 }
 
 /// Reads the quad against every dictionary (grouped by marker size, sampled once per size).

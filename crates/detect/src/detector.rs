@@ -11,6 +11,7 @@ use crate::quad::fit_quad;
 use crate::refine::{refine_corners, snap_quad};
 use crate::segment::{components, trace_outer};
 use crate::threshold::{ThresholdBuffers, adaptive_threshold, downscale};
+use crate::verify::{PatternCheck, check_pattern};
 
 /// A detected marker.
 #[derive(Debug, Clone, PartialEq)]
@@ -29,6 +30,8 @@ pub struct Detection {
     pub margin: f64,
     /// Whether sub-pixel refinement succeeded (else the corners are the contour's).
     pub refined: bool,
+    /// How the pixels inside the marker agree with its cell pattern (see [`crate::verify`]).
+    pub pattern: PatternCheck,
 }
 
 /// A quad that did not become a detection.
@@ -224,7 +227,19 @@ impl Detector {
         } else {
             decoded
         };
+        let pattern = check_pattern(img, &corners, cells).unwrap_or(PatternCheck {
+            judged: 0,
+            wrong: 0,
+        });
+        if pattern.contradicts() {
+            report.rejected.push(Rejected {
+                corners: order_corners(&corners, decoded.rotation),
+                reason: DecodeFailure::PatternMismatch,
+            });
+            return;
+        }
         report.detections.push(Detection {
+            pattern,
             dictionary: decoded.dictionary,
             id: decoded.id,
             corners: order_corners(&corners, decoded.rotation),

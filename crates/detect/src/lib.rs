@@ -25,6 +25,7 @@ pub mod refine;
 pub mod segment;
 /// Adaptive thresholding.
 pub mod threshold;
+pub mod verify;
 
 pub use config::DetectConfig;
 pub use detector::{Detection, DetectionReport, Detector, Rejected};

@@ -1,0 +1,213 @@
+//! Whole-pattern verification of a decoded marker: every pixel well inside a uniform region of
+//! the expected cell pattern must read on its side of the threshold.
+//!
+//! Decoding looks only at the centre of each cell, so a framed square with a finer interior
+//! (a QR-like print, a fine checker, text) can read as a valid code of a dictionary that
+//! corrects no bits (DICT_4X4_50 matches a random 16-bit pattern once in 330). Such a pattern
+//! has edges where the marker has none; this check looks for them.
+
+use nalgebra::Point2;
+use tagtrail_geometry::Homography;
+use tagtrail_image::GrayImage;
+
+use crate::decode::{otsu, sample_cells};
+
+/// What the pixels inside the quad say about the decoded cell pattern.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PatternCheck {
+    /// Pixels far enough from every expected edge to be judged.
+    pub judged: usize,
+    /// Of those, how many read clearly on the wrong side of the threshold.
+    pub wrong: usize,
+}
+
+impl PatternCheck {
+    /// Whether the pixels contradict the code. On the rendered suite no true marker had a
+    /// single wrong pixel, while look-alikes had 0.3–10%; a few pixels are allowed for dust,
+    /// glare and JPEG ringing.
+    pub fn contradicts(&self) -> bool {
+        self.wrong >= MIN_WRONG_PIXELS
+            && self.wrong as f64 > MAX_WRONG_FRACTION * self.judged as f64
+    }
+}
+
+/// Wrong pixels tolerated whatever the marker's size.
+const MIN_WRONG_PIXELS: usize = 4;
+/// Fraction of judged pixels allowed to be wrong.
+const MAX_WRONG_FRACTION: f64 = 0.002;
+
+/// Pixels closer than this to an expected edge (in pixels) are not judged: blur and the corner
+/// error move the real edge by about this much.
+const EDGE_GUARD_PX: f64 = 1.5;
+/// ... nor closer than this fraction of a cell, for large markers with residual perspective error.
+const EDGE_GUARD_CELLS: f64 = 0.18;
+/// A pixel is wrong when it is past the threshold by this fraction of the contrast: noise and
+/// uneven light do not reach it, a printed edge does.
+const WRONG_MARGIN: f64 = 0.15;
+
+/// Checks the `m×m` grid (border included) read on `quad` (grid order: the quad's first corner
+/// is the grid's top-left). `None` when the quad cannot be sampled.
+pub fn check_pattern(img: &GrayImage, quad: &[Point2<f64>; 4], m: usize) -> Option<PatternCheck> {
+    let cells = sample_cells(img, quad, m)?;
+    let t = otsu(&cells);
+    let (lo, hi) = cells
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
+    let contrast = hi - lo;
+    let white: Vec<bool> = cells.iter().map(|&v| v > t).collect();
+    let mf = m as f64;
+    let square = [
+        Point2::new(0.0, 0.0),
+        Point2::new(mf, 0.0),
+        Point2::new(mf, mf),
+        Point2::new(0.0, mf),
+    ];
+    // Image → grid coordinates.
+    let to_grid = Homography::from_4_points(quad, &square).ok()?.0;
+    let side = (0..4)
+        .map(|i| (quad[(i + 1) % 4] - quad[i]).norm())
+        .fold(f64::MAX, f64::min);
+    let cell_px = side / mf;
+    let guard = (EDGE_GUARD_PX / cell_px).max(EDGE_GUARD_CELLS);
+    if guard >= 0.5 {
+        return Some(PatternCheck {
+            judged: 0,
+            wrong: 0,
+        });
+    }
+    let (w, h) = (img.width() as i64, img.height() as i64);
+    let x0 = quad.iter().map(|p| p.x).fold(f64::MAX, f64::min).floor() as i64;
+    let x1 = quad.iter().map(|p| p.x).fold(f64::MIN, f64::max).ceil() as i64;
+    let y0 = quad.iter().map(|p| p.y).fold(f64::MAX, f64::min).floor() as i64;
+    let y1 = quad.iter().map(|p| p.y).fold(f64::MIN, f64::max).ceil() as i64;
+    let data = img.as_bytes();
+    let cell_white = |r: i64, c: i64| -> Option<bool> {
+        (r >= 0 && c >= 0 && r < m as i64 && c < m as i64)
+            .then(|| white[r as usize * m + c as usize])
+    };
+    let (mut judged, mut wrong) = (0usize, 0usize);
+    for y in y0.max(0)..=y1.min(h - 1) {
+        for x in x0.max(0)..=x1.min(w - 1) {
+            let (xf, yf) = (x as f64, y as f64);
+            let zw = to_grid[(2, 0)] * xf + to_grid[(2, 1)] * yf + to_grid[(2, 2)];
+            let u = (to_grid[(0, 0)] * xf + to_grid[(0, 1)] * yf + to_grid[(0, 2)]) / zw;
+            let v = (to_grid[(1, 0)] * xf + to_grid[(1, 1)] * yf + to_grid[(1, 2)]) / zw;
+            if !(u > 0.0 && v > 0.0 && u < mf && v < mf) {
+                continue;
+            }
+            let (c, r) = (u.floor() as i64, v.floor() as i64);
+            let (fu, fv) = (u - c as f64, v - r as f64);
+            let me = white[r as usize * m + c as usize];
+            // Too near an edge of the expected pattern (a neighbour of the other colour, or
+            // the outside of the marker, which may be anything)?
+            let near = |dr: i64, dc: i64, d: f64| {
+                d < guard && cell_white(r + dr, c + dc).is_none_or(|n| n != me)
+            };
+            if near(0, -1, fu) || near(0, 1, 1.0 - fu) || near(-1, 0, fv) || near(1, 0, 1.0 - fv) {
+                continue;
+            }
+            // Diagonal neighbours matter at the corners of cells.
+            let corner = |dr: i64, dc: i64, a: f64, b: f64| {
+                a.hypot(b) < guard && cell_white(r + dr, c + dc).is_none_or(|n| n != me)
+            };
+            if corner(-1, -1, fu, fv)
+                || corner(-1, 1, 1.0 - fu, fv)
+                || corner(1, -1, fu, 1.0 - fv)
+                || corner(1, 1, 1.0 - fu, 1.0 - fv)
+            {
+                continue;
+            }
+            judged += 1;
+            let p = data[(y * w + x) as usize] as f64;
+            let past = if me { t - p } else { p - t };
+            if past > WRONG_MARGIN * contrast {
+                wrong += 1;
+            }
+        }
+    }
+    Some(PatternCheck { judged, wrong })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{DetectConfig, Detector};
+    use tagtrail_markers::{Dictionary, marker_image};
+
+    /// DICT_4X4_50 id 7 at `k` px per cell on a white page, 40 px margin.
+    fn page(k: usize) -> (GrayImage, [Point2<f64>; 4]) {
+        let dict = Dictionary::predefined("DICT_4X4_50").unwrap();
+        let m = marker_image(&dict, 7, 6 * k, 1).unwrap();
+        let mut img = GrayImage::filled(6 * k + 80, 6 * k + 80, 255);
+        for y in 0..6 * k {
+            for x in 0..6 * k {
+                img.set_pixel(40 + x, 40 + y, [m.get(x, y)]);
+            }
+        }
+        let (a, b) = (39.5, 39.5 + (6 * k) as f64);
+        let quad = [
+            Point2::new(a, a),
+            Point2::new(b, a),
+            Point2::new(b, b),
+            Point2::new(a, b),
+        ];
+        (img, quad)
+    }
+
+    #[test]
+    fn a_true_marker_has_no_wrong_pixel() {
+        let (img, quad) = page(20);
+        let c = check_pattern(&img, &quad, 6).unwrap();
+        assert!(c.judged > 6000, "{c:?}");
+        assert_eq!(c.wrong, 0);
+        assert!(!c.contradicts());
+    }
+
+    /// Dark stripes painted in every white cell between the decoder's sample points and the
+    /// cell edge: the cell centres still read the code, the pattern check does not.
+    #[test]
+    fn a_finer_pattern_between_the_samples_is_caught() {
+        let k = 20;
+        let (mut img, quad) = page(k);
+        let dict = Dictionary::predefined("DICT_4X4_50").unwrap();
+        let det = Detector::new(DetectConfig::default(), vec![dict.clone()]).unwrap();
+        for r in 1..5 {
+            for c in 1..5 {
+                let (x0, y0) = (40 + c * k, 40 + r * k);
+                if img.get(x0 + k / 2, y0 + k / 2) < 128 {
+                    continue;
+                }
+                // Rows 0.78–0.86 of the cell: inside the judged area, outside the samples.
+                for y in y0 + 16 * k / 20..y0 + 17 * k / 20 + 1 {
+                    for x in x0 + 4..x0 + k - 4 {
+                        img.set_pixel(x, y, [0]);
+                    }
+                }
+            }
+        }
+        let cells = crate::decode::sample_cells(&img, &quad, 6).unwrap();
+        let t = crate::decode::otsu(&cells);
+        let read: Vec<bool> = cells.iter().map(|&v| v > t).collect();
+        let clean = crate::decode::sample_cells(&page(k).0, &quad, 6).unwrap();
+        let t0 = crate::decode::otsu(&clean);
+        assert_eq!(read, clean.iter().map(|&v| v > t0).collect::<Vec<_>>());
+        let c = check_pattern(&img, &quad, 6).unwrap();
+        assert!(c.contradicts(), "{c:?}");
+        let report = det.detect_report(&img);
+        assert!(report.detections.is_empty(), "{:?}", report.detections);
+        assert!(
+            report
+                .rejected
+                .iter()
+                .any(|r| r.reason == crate::decode::DecodeFailure::PatternMismatch)
+        );
+    }
+
+    #[test]
+    fn tiny_markers_are_not_judged() {
+        let (img, quad) = page(2);
+        let c = check_pattern(&img, &quad, 6).unwrap();
+        assert_eq!(c.judged, 0);
+        assert!(!c.contradicts());
+    }
+}
