@@ -71,6 +71,18 @@ impl Renderer {
         Ok(())
     }
 
+    /// Changes the camera. A window `[x0, x0 + w) × [y0, y0 + h)` of a larger image renders
+    /// exactly (same pixels) as the same camera with `cx − x0`, `cy − y0` and size `w × h`:
+    /// a simulator can render only the region its detector will read.
+    pub fn set_camera(
+        &mut self,
+        camera: tagtrail_geometry::CameraModel,
+    ) -> Result<(), RenderError> {
+        camera.validate()?;
+        self.scene.camera = camera;
+        Ok(())
+    }
+
     /// Moves plane `index`.
     pub fn set_plane_pose(&mut self, index: usize, t_world_plane: Pose) -> Result<(), RenderError> {
         let name = format!("planes[{index}].t_world_plane");

@@ -1,0 +1,288 @@
+//! From camera images to marker sightings: detection inside a region of interest that follows
+//! the marker, and the marker's pose from its four corners.
+//!
+//! While the marker is tracked, only a window around its last corners (grown by the motion
+//! allowed between frames) is read; otherwise the whole image. [`Perception::roi`] says which
+//! window the next image needs, so a caller with a sensor that can crop (or a simulator that
+//! renders) can provide just that window.
+
+use nalgebra::Point2;
+use tagtrail_detect::{DetectConfig, Detector};
+use tagtrail_geometry::{CameraModel, Pose};
+use tagtrail_image::GrayImage;
+use tagtrail_markers::Dictionary;
+
+use crate::error::DockError;
+
+/// A rectangle of pixels `[x0, x0 + width) × [y0, y0 + height)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Roi {
+    /// Left column.
+    pub x0: usize,
+    /// Top row.
+    pub y0: usize,
+    /// Columns.
+    pub width: usize,
+    /// Rows.
+    pub height: usize,
+}
+
+impl Roi {
+    /// The whole `camera` image.
+    pub fn full(camera: &CameraModel) -> Roi {
+        Roi {
+            x0: 0,
+            y0: 0,
+            width: camera.width as usize,
+            height: camera.height as usize,
+        }
+    }
+
+    /// Pixels in the window.
+    pub fn area(&self) -> usize {
+        self.width * self.height
+    }
+
+    /// The camera that renders exactly this window of `camera`'s image.
+    pub fn camera(&self, camera: &CameraModel) -> CameraModel {
+        CameraModel {
+            width: self.width as u32,
+            height: self.height as u32,
+            cx: camera.cx - self.x0 as f64,
+            cy: camera.cy - self.y0 as f64,
+            ..*camera
+        }
+    }
+
+    /// Copies the window out of a full image.
+    pub fn crop(&self, img: &GrayImage) -> GrayImage {
+        let mut data = Vec::with_capacity(self.area());
+        for y in self.y0..self.y0 + self.height {
+            data.extend_from_slice(&img.row(y)[self.x0..self.x0 + self.width]);
+        }
+        GrayImage::from_vec(self.width, self.height, data).expect("window inside the image")
+    }
+}
+
+/// The dock marker seen in one image.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MarkerSighting {
+    /// `T_camera_marker` (IPPE's better solution, refined).
+    pub t_camera_marker: Pose,
+    /// Reprojection error ratio of the other IPPE solution to this one (near 1: ambiguous).
+    pub ambiguity: f64,
+    /// RMS reprojection error of the corners, pixels.
+    pub rms_px: f64,
+    /// Corners TL, TR, BR, BL in the full image, pixels.
+    pub corners: [Point2<f64>; 4],
+}
+
+/// What one image gave.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrameResult {
+    /// When the image was exposed, seconds (the caller's clock).
+    pub capture_time: f64,
+    /// The dock marker, when found.
+    pub dock: Option<MarkerSighting>,
+    /// Ids of other markers of the dictionary seen (a wrong id configured shows up here).
+    pub other_ids: Vec<usize>,
+}
+
+/// Parameters of perception.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PerceptionConfig {
+    /// The detector's parameters.
+    pub detect: DetectConfig,
+    /// Window growth around the last corners: a fraction of their extent (default 0.25).
+    pub roi_grow: f64,
+    /// And at least this many pixels on each side (default 16).
+    pub roi_margin_px: usize,
+    /// Frames without the marker after which the whole image is searched again (default 1).
+    pub roi_patience: u32,
+    /// While nothing is tracked, read only every n-th image (default 3): a whole-image
+    /// search costs ~10x a tracked window, and at 10-15 fps a few searches a second find
+    /// a marker as fast as the robot can turn to it.
+    pub search_every: u32,
+}
+
+impl Default for PerceptionConfig {
+    fn default() -> Self {
+        PerceptionConfig {
+            detect: DetectConfig::default(),
+            roi_grow: 0.25,
+            roi_margin_px: 16,
+            roi_patience: 1,
+            search_every: 3,
+        }
+    }
+}
+
+/// Detector, camera, dock marker and the tracking window.
+#[derive(Debug, Clone)]
+pub struct Perception {
+    detector: Detector,
+    camera: CameraModel,
+    marker_id: usize,
+    marker_side: f64,
+    config: PerceptionConfig,
+    last: Option<[Point2<f64>; 4]>,
+    misses: u32,
+    idle: u32,
+}
+
+impl Perception {
+    /// A perception stage for marker `marker_id` of `dictionary`, side `marker_side` metres.
+    pub fn new(
+        camera: CameraModel,
+        dictionary: Dictionary,
+        marker_id: usize,
+        marker_side: f64,
+        config: PerceptionConfig,
+    ) -> Result<Self, DockError> {
+        camera.validate()?;
+        if !(marker_side.is_finite() && marker_side > 0.0) {
+            return Err(DockError::invalid("marker_side", "> 0", marker_side));
+        }
+        if marker_id >= dictionary.len() {
+            return Err(DockError::invalid(
+                "marker_id",
+                format!("below {} ({})", dictionary.len(), dictionary.name()),
+                marker_id,
+            ));
+        }
+        let detector = Detector::new(config.detect.clone(), vec![dictionary])?;
+        Ok(Perception {
+            detector,
+            camera,
+            marker_id,
+            marker_side,
+            config,
+            last: None,
+            misses: 0,
+            idle: u32::MAX / 2,
+        })
+    }
+
+    /// The camera model.
+    pub fn camera(&self) -> &CameraModel {
+        &self.camera
+    }
+
+    /// The window of the next image that will be read.
+    pub fn roi(&self) -> Roi {
+        let (w, h) = (self.camera.width as f64, self.camera.height as f64);
+        let Some(c) = self.last else {
+            return Roi::full(&self.camera);
+        };
+        let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
+        for q in &c {
+            x0 = x0.min(q.x);
+            y0 = y0.min(q.y);
+            x1 = x1.max(q.x);
+            y1 = y1.max(q.y);
+        }
+        let grow =
+            |extent: f64| (extent * self.config.roi_grow).max(self.config.roi_margin_px as f64);
+        let (gx, gy) = (grow(x1 - x0), grow(y1 - y0));
+        let x0 = (x0 - gx).floor().clamp(0.0, w - 1.0);
+        let y0 = (y0 - gy).floor().clamp(0.0, h - 1.0);
+        let x1 = (x1 + gx).ceil().clamp(x0 + 1.0, w);
+        let y1 = (y1 + gy).ceil().clamp(y0 + 1.0, h);
+        Roi {
+            x0: x0 as usize,
+            y0: y0 as usize,
+            width: (x1 - x0) as usize,
+            height: (y1 - y0) as usize,
+        }
+    }
+
+    /// Whether the next image will be read (always while tracking; every `search_every`-th
+    /// while searching). Call [`skip`](Self::skip) for an image that is not read.
+    pub fn will_read(&self) -> bool {
+        self.last.is_some() || self.idle + 1 >= self.config.search_every.max(1)
+    }
+
+    /// Counts an image that was not read.
+    pub fn skip(&mut self) {
+        self.idle = self.idle.saturating_add(1);
+    }
+
+    /// Reads a whole image.
+    pub fn process(&mut self, img: &GrayImage, capture_time: f64) -> FrameResult {
+        let roi = self.roi();
+        if roi == Roi::full(&self.camera) {
+            self.process_window(img, roi, capture_time)
+        } else {
+            self.process_window(&roi.crop(img), roi, capture_time)
+        }
+    }
+
+    /// Reads the window `roi` of an image (`window` holds just those pixels).
+    pub fn process_window(
+        &mut self,
+        window: &GrayImage,
+        roi: Roi,
+        capture_time: f64,
+    ) -> FrameResult {
+        self.idle = 0;
+        let mut result = FrameResult {
+            capture_time,
+            dock: None,
+            other_ids: Vec::new(),
+        };
+        let offset = nalgebra::Vector2::new(roi.x0 as f64, roi.y0 as f64);
+        for d in self.detector.detect(window) {
+            if d.id != self.marker_id {
+                result.other_ids.push(d.id);
+                continue;
+            }
+            if result.dock.is_some() {
+                continue;
+            }
+            let corners = d.corners.map(|q| q + offset);
+            if let Ok(p) = tagtrail_pose::solve_square(&self.camera, self.marker_side, &corners) {
+                result.dock = Some(MarkerSighting {
+                    t_camera_marker: p.best.t_camera_object,
+                    ambiguity: p.ambiguity,
+                    rms_px: p.best.rms,
+                    corners,
+                });
+            }
+        }
+        match &result.dock {
+            Some(s) => {
+                self.last = Some(s.corners);
+                self.misses = 0;
+            }
+            None => {
+                self.misses += 1;
+                if self.misses >= self.config.roi_patience {
+                    self.last = None;
+                }
+            }
+        }
+        result
+    }
+
+    /// Forgets the tracked window (the next image is read whole).
+    pub fn reset(&mut self) {
+        self.last = None;
+        self.misses = 0;
+        self.idle = u32::MAX / 2;
+    }
+
+    /// Moves the tracked window for a turn of the robot by `dtheta` radians (left positive)
+    /// since the last image, from odometry or a gyro: the scene shifts by about `fx·dθ`
+    /// pixels, so the window follows it instead of losing the marker after a turn.
+    pub fn predict_turn(&mut self, dtheta: f64) {
+        let Some(c) = &mut self.last else { return };
+        let dx = self.camera.fx * dtheta;
+        for q in c.iter_mut() {
+            q.x += dx;
+        }
+        let w = self.camera.width as f64;
+        if c.iter().all(|q| q.x < 0.0) || c.iter().all(|q| q.x > w) {
+            self.last = None;
+        }
+    }
+}

@@ -1,0 +1,1 @@
+//! The simulator's HTML report (to be written).

@@ -1,0 +1,180 @@
+//! One docking run: exposure → render → detect → pose → controller → latency → motors →
+//! slip → odometry, every control step, until the controller stops for good.
+
+use std::collections::VecDeque;
+
+use serde::{Deserialize, Serialize};
+use tagtrail_geometry::Rng;
+
+use crate::command::{Command, Failure, Input, Phase};
+use crate::config::DockConfig;
+use crate::error::DockError;
+use crate::frames::{Se2, wrap};
+use crate::method::{Docker, Method};
+use crate::perception::{FrameResult, Perception};
+use crate::sim::SimConfig;
+use crate::sim::kinematics::Base;
+use crate::sim::world::World;
+
+/// Seconds the base keeps running on the commands in flight after the controller stops.
+const COAST_S: f64 = 0.4;
+
+/// What one run did.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunResult {
+    /// Run index in its batch.
+    pub run: usize,
+    /// The method.
+    pub method: Method,
+    /// The run's seed.
+    pub seed: u64,
+    /// True start `T_world_robot`.
+    pub start: Se2,
+    /// True end `T_world_robot`, after the base coasted to a stop.
+    pub end: Se2,
+    /// `T_world_goal`.
+    pub goal: Se2,
+    /// Distance from the robot origin to the goal at the end, metres.
+    pub position_error_m: f64,
+    /// Heading error at the end, degrees (absolute).
+    pub heading_error_deg: f64,
+    /// Simulated time until the controller stopped, s.
+    pub time_s: f64,
+    /// The final phase (docked or failed with its reason).
+    pub phase: Phase,
+    /// Docked within the success tolerances.
+    pub success: bool,
+    /// Images rendered (not dropped, and read by perception for a controller that wanted them).
+    pub frames: u32,
+    /// Images in which the dock marker was found.
+    pub detected: u32,
+    /// Pixels rendered over the run.
+    pub pixels: u64,
+    /// True robot positions, one per control step, metres (world x, y).
+    pub trajectory: Vec<[f32; 2]>,
+}
+
+/// The start pose of run `seed`: the same for every method, so methods meet the same starts.
+pub fn start_pose(sim: &SimConfig, goal: &Se2, seed: u64) -> Se2 {
+    let mut rng = Rng::fork(seed, 0);
+    let s = &sim.start;
+    let r = rng.range(s.min_offset, s.max_offset.max(s.min_offset + 1e-12));
+    let dir = rng.range(-s.max_direction, s.max_direction + 1e-12);
+    let heading = rng.range(-s.max_heading_error, s.max_heading_error + 1e-12);
+    // The goal faces the dock, so "away from the dock" is the goal's −x.
+    let offset = Se2::new(-r * dir.cos(), r * dir.sin(), heading);
+    goal.compose(&offset)
+}
+
+/// Runs one docking with `seed`, reusing `world` and `perception` (reset here).
+pub fn run_one(
+    sim: &SimConfig,
+    cfg: &DockConfig,
+    method: Method,
+    run: usize,
+    seed: u64,
+    world: &mut World,
+    perception: &mut Perception,
+) -> Result<RunResult, DockError> {
+    let t_world_dock = crate::frames::dock_from_marker(&world.t_world_marker);
+    let goal = t_world_dock.compose(&cfg.dock.t_dock_goal());
+    let start = start_pose(sim, &goal, seed);
+    let mut base = Base::new(sim.base, start, Rng::fork(seed, 1));
+    let mut events = Rng::fork(seed, 2);
+    let mut docker = Docker::new(method, cfg.clone())?;
+    perception.reset();
+    let t_robot_camera = cfg.mount.t_robot_camera();
+    let dt = 1.0 / sim.control_hz;
+    let sub = dt / sim.substeps as f64;
+    let mut in_flight: VecDeque<(f64, Command)> = VecDeque::new();
+    let mut frames_pending: VecDeque<(usize, FrameResult)> = VecDeque::new();
+    let mut active = Command::STOP;
+    let (mut frames, mut detected, mut pixels) = (0u32, 0u32, 0u64);
+    let mut trajectory = vec![[start.x as f32, start.y as f32]];
+    let mut k = 0usize;
+    let mut last_theta = base.odometry.theta;
+    let (phase, time_s) = loop {
+        let t = k as f64 * dt;
+        // 1. The camera exposes (unless the frame is lost on the way).
+        // The window follows the robot's turns (odometry), as a gyro-aided tracker does.
+        perception.predict_turn(crate::frames::wrap(base.odometry.theta - last_theta));
+        last_theta = base.odometry.theta;
+        let dropped = events.uniform() < sim.drop_rate;
+        if !dropped && !(docker.wants_frame(t) && perception.will_read()) {
+            // Nobody would read a pixel of this image: it is not rendered.
+            perception.skip();
+        } else if !dropped {
+            let t_world_camera = base.truth.to_pose(0.0) * t_robot_camera;
+            let roi = perception.roi();
+            let [wl, wr] = base.wheel_speeds();
+            let (v, w) = ((wl + wr) / 2.0, (wr - wl) / sim.base.wheel_base);
+            let frame_seed = Rng::fork(seed, 1000 + k as u64).next_u64();
+            let img = world.render(&t_world_camera, roi, v, w, frame_seed)?;
+            let result = perception.process_window(&img, roi, t);
+            frames += 1;
+            pixels += roi.area() as u64;
+            detected += result.dock.is_some() as u32;
+            frames_pending.push_back((k + sim.frame_delay_steps, result));
+        }
+        // 2. The controller reads odometry and the newest delivered frame.
+        let mut frame = None;
+        while frames_pending.front().is_some_and(|(due, _)| *due <= k) {
+            frame = frames_pending.pop_front().map(|(_, f)| f);
+        }
+        let out = docker.step(&Input {
+            time: t,
+            odometry: Some(base.odometry),
+            frame,
+        });
+        in_flight.push_back((t + sim.command_latency_s, out.command));
+        if out.phase.is_final() {
+            break (out.phase, t);
+        }
+        if t > sim.time_limit_s {
+            break (Phase::Failed(Failure::Timeout { elapsed_s: t }), t);
+        }
+        // 3. The base moves under the commands that have landed.
+        for i in 0..sim.substeps {
+            let ts = t + i as f64 * sub;
+            while in_flight.front().is_some_and(|(at, _)| *at <= ts + 1e-12) {
+                active = in_flight.pop_front().map(|(_, c)| c).unwrap_or(active);
+            }
+            base.advance(&active, sub);
+        }
+        trajectory.push([base.truth.x as f32, base.truth.y as f32]);
+        k += 1;
+    };
+    // Commands in flight still land; then the base stops.
+    let coast_steps = (COAST_S / sub).ceil() as usize;
+    for i in 0..coast_steps {
+        let ts = time_s + i as f64 * sub;
+        while in_flight.front().is_some_and(|(at, _)| *at <= ts + 1e-12) {
+            active = in_flight.pop_front().map(|(_, c)| c).unwrap_or(active);
+        }
+        base.advance(&active, sub);
+    }
+    trajectory.push([base.truth.x as f32, base.truth.y as f32]);
+    let end = base.truth;
+    let position_error_m = (end.x - goal.x).hypot(end.y - goal.y);
+    let heading_error_deg = wrap(end.theta - goal.theta).abs().to_degrees();
+    let success = phase == Phase::Docked
+        && position_error_m <= sim.success_position_m
+        && heading_error_deg <= sim.success_heading_deg;
+    Ok(RunResult {
+        run,
+        method,
+        seed,
+        start,
+        end,
+        goal,
+        position_error_m,
+        heading_error_deg,
+        time_s,
+        phase,
+        success,
+        frames,
+        detected,
+        pixels,
+        trajectory,
+    })
+}

@@ -1,0 +1,154 @@
+//! The simulated world seen by the robot's camera: the dock face (the marker on a panel with
+//! clutter around it), a cluttered wall behind and the floor, rendered by `tagtrail-render`
+//! with the camera's real distortion, sensor noise, defocus and motion blur.
+//!
+//! Only the window the detector will read is rendered ([`Roi`]): while the marker is tracked
+//! that is a box around its last corners, otherwise the whole image. Pixels outside it are
+//! never looked at, so the detector sees exactly what a full render would give it there.
+
+use nalgebra::{Translation3, UnitQuaternion, Vector3};
+use tagtrail_geometry::{CameraModel, Pose, Rng};
+use tagtrail_image::GrayImage;
+use tagtrail_render::{
+    Antialias, Assets, ClutterSpec, Degradations, MarkerTexture, Photometric, Plane, Renderer,
+    Scene, Texture,
+};
+
+use crate::error::DockError;
+use crate::frames::{Se2, marker_on_face};
+use crate::perception::Roi;
+use crate::sim::SimConfig;
+
+/// Width and height of the dock's front panel, metres.
+const PANEL: [f64; 2] = [0.5, 0.32];
+/// White quiet zone around the marker, metres.
+const QUIET_ZONE: f64 = 0.012;
+
+/// The world at `t_world_dock` (marker normal along the dock's x).
+#[derive(Clone)]
+pub struct World {
+    renderer: Renderer,
+    camera: CameraModel,
+    degradations: Degradations,
+    photometric: Photometric,
+    exposure_s: f64,
+    /// `T_world_marker`.
+    pub t_world_marker: Pose,
+}
+
+impl World {
+    /// Builds the scene once; `camera` is the full image's camera.
+    pub fn new(sim: &SimConfig, t_world_dock: &Se2) -> Result<Self, DockError> {
+        let t_world_marker = marker_on_face(t_world_dock, sim.marker_height);
+        let face = t_world_marker.rotation;
+        // Sheets have their origin at the bottom-left corner (plane x = marker x, y = up).
+        let sheet = |centre_offset_x: f64, bottom_z: f64, w: f64, back: f64| {
+            let local = Vector3::new(-w / 2.0 + centre_offset_x, 0.0, -back);
+            let mut p = face * local + t_world_marker.translation.vector;
+            p.z = bottom_z;
+            Pose::from_parts(Translation3::from(p), face)
+        };
+        let floor = Pose::from_parts(
+            Translation3::new(t_world_dock.x - 1.0, t_world_dock.y - 2.5, 0.0),
+            UnitQuaternion::identity(),
+        );
+        let planes = vec![
+            Plane {
+                name: "floor".into(),
+                t_world_plane: floor,
+                texture: Texture::Solid {
+                    size: [5.0, 5.0],
+                    level: 0.3,
+                },
+            },
+            Plane {
+                name: "wall".into(),
+                t_world_plane: sheet(0.0, 0.0, 3.0, 0.05),
+                texture: Texture::Clutter(ClutterSpec {
+                    size: [3.0, 1.2],
+                    seed: sim.scene_seed,
+                    count: 40,
+                    min_side: 0.04,
+                    max_side: 0.25,
+                }),
+            },
+            Plane {
+                name: "dock".into(),
+                t_world_plane: sheet(0.0, 0.0, PANEL[0], 0.0),
+                texture: Texture::Clutter(ClutterSpec {
+                    size: PANEL,
+                    seed: sim.scene_seed + 1,
+                    count: 14,
+                    min_side: 0.015,
+                    max_side: 0.06,
+                }),
+            },
+            Plane {
+                name: "marker".into(),
+                t_world_plane: t_world_marker,
+                texture: Texture::Marker(MarkerTexture {
+                    dictionary: sim.dictionary.clone(),
+                    id: sim.printed_id,
+                    side: sim.marker_side,
+                    border_bits: 1,
+                    margin: QUIET_ZONE,
+                }),
+            },
+        ];
+        let scene = Scene {
+            camera: sim.camera,
+            t_world_camera: Pose::identity(),
+            background: 0.55,
+            planes,
+            antialias: Antialias {
+                samples: sim.antialias_samples,
+                adaptive: true,
+            },
+            photometric: Photometric::default(),
+            degradations: Degradations::default(),
+            seed: 0,
+        };
+        let renderer = Renderer::new(scene, &Assets::new())?;
+        let degradations = Degradations {
+            blur_sigma: sim.blur_sigma,
+            noise_sigma: sim.noise_sigma,
+            shot_noise: sim.shot_noise,
+            ..Degradations::default()
+        };
+        degradations.validate()?;
+        Ok(World {
+            renderer,
+            camera: sim.camera,
+            degradations,
+            photometric: Photometric::default(),
+            exposure_s: sim.exposure_s,
+            t_world_marker,
+        })
+    }
+
+    /// Renders window `roi` of the image seen from `t_world_camera` while the robot turns at
+    /// `w` rad/s and drives at `v` m/s (motion blur over the exposure); `seed` draws the
+    /// noise.
+    pub fn render(
+        &mut self,
+        t_world_camera: &Pose,
+        roi: Roi,
+        v: f64,
+        w: f64,
+        seed: u64,
+    ) -> Result<GrayImage, DockError> {
+        self.renderer.set_camera(roi.camera(&self.camera))?;
+        self.renderer.set_camera_pose(*t_world_camera)?;
+        let (mut signal, _) = self.renderer.render_reflectance();
+        self.photometric.apply(&mut signal, false);
+        // Turning smears horizontally by f·ω·exposure; driving adds a smaller radial smear,
+        // approximated along the same line at the marker's typical range (0.5 m).
+        let streak = self.camera.fx * (w.abs() + v.abs() / 0.5 * 0.3) * self.exposure_s;
+        let mut d = self.degradations;
+        if streak > 0.05 {
+            d.motion_length = streak.min(50.0);
+            d.motion_angle = 0.0;
+        }
+        Ok(d.apply(signal, Rng::new(seed).next_u64(), false)?)
+    }
+}
