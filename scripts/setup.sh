@@ -34,7 +34,7 @@ command -v chromium >/dev/null 2>&1 || optional+=(chromium)
 command -v ffmpeg >/dev/null 2>&1 || optional+=(ffmpeg)
 feature_packages=()
 if [ "$ffmpeg" = 1 ]; then
-  feature_packages+=(libavcodec-dev libavformat-dev libavutil-dev libswscale-dev pkg-config)
+  feature_packages+=(libavcodec-dev libavformat-dev libavutil-dev pkg-config)
 fi
 if [ "$ffmpeg" = 1 ] || [ "$webcam" = 1 ]; then
   feature_packages+=(libclang-dev clang)

@@ -1,23 +1,29 @@
 //! Encode and decode speed at 1080p, single thread, at the phone-like default bitrate.
 //!
-//! Run: `cargo run -p tagtrail-video --release --example throughput [-- FRAMES [OUT.mp4]]`
+//! Run: `cargo run -p tagtrail-video --release --example throughput [-- FRAMES [OUT.mp4]]`,
+//! or `... -- --decode FILE` to time the decoders on an existing video. Add
+//! `--features ffmpeg` to time FFmpeg too (1 thread, 2 threads, FFmpeg's choice).
 //!
 //! Frames are synthetic (moving gradient and squares plus sensor-like noise, so the encoder
 //! spends bits as on camera footage); generating them is not timed. Give OUT.mp4 to keep the
 //! file for `ffprobe`/OpenCV checks.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use tagtrail_image::GrayImage;
-use tagtrail_video::{Mp4Source, Mp4Writer};
+use tagtrail_video::{Frame, Mp4Source, Mp4Writer, VideoError};
 
 const W: usize = 1920;
 const H: usize = 1080;
 const FPS: f64 = 30.0;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let mut args = std::env::args().skip(1);
+    let mut args = std::env::args().skip(1).peekable();
+    if args.next_if(|a| a == "--decode").is_some() {
+        let path = PathBuf::from(args.next().ok_or("--decode needs a FILE")?);
+        return time_decoders(&path);
+    }
     let frames: usize = match args.next() {
         Some(n) => n.parse()?,
         None => 150,
@@ -70,10 +76,59 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         psnr_sum / decoded.div_ceil(10).max(1) as f64
     );
     println!("file: {} ({} bytes)", path.display(), written.bytes);
+    time_decoders(&path)?;
     if keep.is_none() {
         std::fs::remove_dir_all(&dir)?;
     }
     Ok(())
+}
+
+/// Times every decoder of this build over the whole file (decode and conversion to gray).
+fn time_decoders(path: &Path) -> Result<(), Box<dyn std::error::Error>> {
+    report("OpenH264, 1 thread", time(Mp4Source::open(path)?)?);
+    #[cfg(feature = "ffmpeg")]
+    for (label, threads) in [("1 thread", 1), ("2 threads", 2), ("auto threads", 0)] {
+        let config = tagtrail_video::FfmpegConfig { threads };
+        let source = tagtrail_video::FfmpegSource::open_with(path, config)?;
+        report(&format!("FFmpeg, {label}"), time(source)?);
+    }
+    Ok(())
+}
+
+/// Frames decoded, wall time and process CPU time (the machine may be shared: CPU time says
+/// what the decode costs, wall time what it achieved under the load there was).
+fn time(
+    source: impl Iterator<Item = Result<Frame, VideoError>>,
+) -> Result<(usize, Duration, f64), VideoError> {
+    let (t, cpu) = (Instant::now(), cpu_seconds());
+    let mut n = 0;
+    for item in source {
+        std::hint::black_box(item?);
+        n += 1;
+    }
+    Ok((n, t.elapsed(), cpu_seconds() - cpu))
+}
+
+fn report(label: &str, (frames, wall, cpu): (usize, Duration, f64)) {
+    println!(
+        "decode {label:>20}: {:6.1} fps wall ({frames} frames in {:.2} s), {:6.1} fps per CPU second",
+        frames as f64 / wall.as_secs_f64(),
+        wall.as_secs_f64(),
+        frames as f64 / cpu.max(1e-9)
+    );
+}
+
+/// User + system CPU time of this process from /proc (Linux; 0 elsewhere).
+fn cpu_seconds() -> f64 {
+    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else {
+        return 0.0;
+    };
+    // Fields after the parenthesised command name, from field 3 (state): utime and stime are
+    // fields 14 and 15, in clock ticks (100 per second on Linux).
+    let rest = stat.rsplit_once(')').map_or("", |(_, r)| r);
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let tick = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
+    (tick(11) + tick(12)) / 100.0
 }
 
 /// A 1080p test frame: moving gradient, two moving squares and deterministic noise of about

@@ -434,3 +434,10 @@ fn asking_for_ffmpeg_uses_it_for_h264_too() {
     assert_same("open_source ffmpeg", &native, &via_ffmpeg, 0);
     assert!((via_ffmpeg[9].pts_seconds - 9.0 / 25.0).abs() < 1e-9);
 }
+
+#[test]
+fn sources_can_move_to_a_decode_thread() {
+    fn assert_send<T: Send>() {}
+    assert_send::<Mp4Source>();
+    assert_send::<FfmpegSource>();
+}
