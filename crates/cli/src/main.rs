@@ -27,6 +27,8 @@ enum Command {
     Render(cmd::render::Args),
     /// Calibrate a camera from a chessboard, ChArUco board, marker board or the arena.
     Calibrate(cmd::calibrate::Args),
+    /// Marker-guided docking: simulate the methods in the rendered closed loop.
+    Dock(cmd::dock::Args),
     /// Judge line-follower runs (trace files) against an ideal path: metrics, ranking, report.
     Evaluate(cmd::evaluate::Args),
     /// Judge and rank many runs into a report directory (page, metrics, plots).
@@ -54,6 +56,7 @@ fn main() {
         Command::Detect(a) => cmd::detect::run(a),
         Command::Render(a) => cmd::render::run(a),
         Command::Calibrate(a) => cmd::calibrate::run(a),
+        Command::Dock(a) => cmd::dock::run(a),
         Command::Evaluate(a) => cmd::evaluate::run(a),
         Command::Rank(a) => cmd::rank::run(a),
         Command::Ideal(a) => cmd::ideal::run(a),

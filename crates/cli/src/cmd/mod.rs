@@ -3,6 +3,7 @@
 pub mod arena;
 pub mod calibrate;
 pub mod detect;
+pub mod dock;
 pub mod evaluate;
 pub mod ideal;
 pub mod localize;
