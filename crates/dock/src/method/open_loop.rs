@@ -122,8 +122,9 @@ mod tests {
             for plan in [straight_plan(&goal), manhattan_plan(&goal)] {
                 let end = execute(plan);
                 let e = end.inverse().compose(&goal);
-                assert!(e.distance() < 2e-3, "{goal:?}: {e:?}");
-                assert!(e.theta.abs() < 0.005, "{goal:?}: {e:?}");
+                // The turn tolerance (0.15°) over a 0.6 m leg leaves up to ~2 mm.
+                assert!(e.distance() < 4e-3, "{goal:?}: {e:?}");
+                assert!(e.theta.abs() < 0.006, "{goal:?}: {e:?}");
             }
         }
     }

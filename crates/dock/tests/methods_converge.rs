@@ -1,0 +1,94 @@
+//! Each method, driven by exact sightings on a perfect base (no rendering, noise, slip or
+//! latency), reaches the goal of a known geometry: what is left is the method's own error.
+
+use nalgebra::Vector3;
+use tagtrail_dock::frames::{Se2, marker_on_face};
+use tagtrail_dock::perception::{FrameResult, MarkerSighting};
+use tagtrail_dock::{DockConfig, Docker, Input, Method, Phase};
+
+/// Runs `method` from `start` (world; dock at the origin facing +x) with perfect sensing.
+fn dock(method: Method, start: Se2) -> (Phase, Se2, f64) {
+    let cfg = DockConfig::default();
+    let t_world_marker = marker_on_face(&Se2::identity(), cfg.mount.height);
+    let t_robot_camera = cfg.mount.t_robot_camera();
+    let hfov_half = 35f64.to_radians();
+    let mut docker = Docker::new(method, cfg.clone()).unwrap();
+    let mut robot = start;
+    let dt = 0.05;
+    for k in 0..4000 {
+        let t = k as f64 * dt;
+        let t_camera_marker = (robot.to_pose(0.0) * t_robot_camera).inverse() * t_world_marker;
+        let p = t_camera_marker.translation.vector;
+        let in_view = p.z > 0.05 && (p.x / p.z).atan().abs() < hfov_half;
+        let facing = (t_camera_marker.rotation * Vector3::z()).z < 0.0;
+        let frame = FrameResult {
+            capture_time: t,
+            dock: (in_view && facing).then(|| MarkerSighting {
+                t_camera_marker,
+                ambiguity: 10.0,
+                rms_px: 0.0,
+                corners: [nalgebra::Point2::origin(); 4],
+            }),
+            other_ids: vec![],
+        };
+        let out = docker.step(&Input {
+            time: t,
+            odometry: Some(robot),
+            frame: Some(frame),
+        });
+        if out.phase.is_final() {
+            return (out.phase, robot, t);
+        }
+        let c = out.command;
+        let (s, co) = (robot.theta + c.w * dt / 2.0).sin_cos();
+        robot = Se2::new(
+            robot.x + c.v * dt * co,
+            robot.y + c.v * dt * s,
+            robot.theta + c.w * dt,
+        );
+    }
+    panic!("{method:?} did not finish");
+}
+
+#[test]
+fn every_method_reaches_the_goal_with_perfect_sensing() {
+    let goal = Se2::new(0.3, 0.0, std::f64::consts::PI);
+    let starts = [
+        Se2::new(0.9, 0.0, std::f64::consts::PI),
+        Se2::new(0.85, 0.25, std::f64::consts::PI - 0.4),
+        Se2::new(0.8, -0.3, std::f64::consts::PI + 0.3),
+    ];
+    for method in [
+        Method::Straight,
+        Method::Manhattan,
+        Method::Curvature,
+        Method::Best,
+    ] {
+        for start in starts {
+            let (phase, end, t) = dock(method, start);
+            assert_eq!(phase, Phase::Docked, "{method:?} from {start:?}");
+            let pos = (end.x - goal.x).hypot(end.y - goal.y);
+            let head = tagtrail_dock::frames::wrap(end.theta - goal.theta)
+                .abs()
+                .to_degrees();
+            let (max_pos, max_head) = match method {
+                Method::Curvature => (0.012, 1.5),
+                Method::Best => (0.004, 0.6),
+                _ => (0.005, 0.5),
+            };
+            assert!(
+                pos < max_pos && head < max_head,
+                "{method:?} from {start:?}: {pos} m {head} deg after {t} s"
+            );
+        }
+    }
+}
+
+#[test]
+fn control_trusts_navigation_and_stops_at_once() {
+    let start = Se2::new(0.9, 0.1, 3.0);
+    let (phase, end, t) = dock(Method::Control, start);
+    assert_eq!(phase, Phase::Docked);
+    assert_eq!(end, start);
+    assert_eq!(t, 0.0);
+}
