@@ -100,7 +100,8 @@ pub fn run_one(
         perception.predict_turn(crate::frames::wrap(base.odometry.theta - last_theta));
         last_theta = base.odometry.theta;
         let dropped = events.uniform() < sim.drop_rate;
-        if !dropped && !(docker.wants_frame(t) && perception.will_read()) {
+        let read = docker.wants_frame(t) && perception.will_read();
+        if !dropped && !read {
             // Nobody would read a pixel of this image: it is not rendered.
             perception.skip();
         } else if !dropped {
