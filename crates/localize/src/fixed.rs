@@ -42,6 +42,8 @@ struct Period {
     pose: Pose,
     rms: f64,
     covariance: Option<Matrix6<f64>>,
+    /// Arena markers that agreed with the pose in pooled frames, sorted.
+    ids: Vec<usize>,
 }
 
 /// How a frame relates to the current still period.
@@ -91,6 +93,13 @@ impl StillCamera {
             pose: pose.t_camera_world,
             rms: pose.rms,
             covariance: pose.covariance,
+            ids: pose
+                .inliers
+                .iter()
+                .copied()
+                .collect::<std::collections::BTreeSet<_>>()
+                .into_iter()
+                .collect(),
         });
         Some(self.periods.len() - 1)
     }
@@ -177,6 +186,14 @@ impl StillCamera {
             p.last = obs.frame;
             if p.frames < self.config.pool_frames {
                 p.frames += 1;
+                for sight in &obs.arena {
+                    if let Some(w) = map.corners(sight.id)
+                        && rms(&reprojection_errors(camera, &pose, w, &sight.corners)) < bound
+                        && let Err(at) = p.ids.binary_search(&sight.id)
+                    {
+                        p.ids.insert(at, sight.id);
+                    }
+                }
                 p.object.extend(object);
                 p.image.extend(image);
                 // Re-solve as the pool doubles: cheap, and the motion check gets sharper.
@@ -219,6 +236,14 @@ impl StillCamera {
             out.extend(self.push(camera, map, o));
         }
         out
+    }
+
+    /// The current period's pose and its agreeing markers, once its pool is full and no motion
+    /// is pending: what frames may be searched around (see `roi.rs`).
+    pub fn settled(&self) -> Option<(Pose, Vec<usize>)> {
+        let p = self.periods.last()?;
+        (p.frames >= self.config.pool_frames && self.pending.is_empty())
+            .then(|| (p.pose, p.ids.clone()))
     }
 
     /// The pose of period `period` as known so far, and its covariance.

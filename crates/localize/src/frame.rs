@@ -11,6 +11,7 @@ use tagtrail_markers::Layout;
 use crate::camera_pose::{ArenaPose, MarkerSighting, estimate_arena_pose};
 use crate::config::LocalizeConfig;
 use crate::record::{FrameRecord, RecordInput, make_record};
+use crate::roi::{Hint, Window, crop, project_square, window};
 use crate::{ArenaMap, LocalizeError};
 
 /// What one frame shows.
@@ -24,6 +25,8 @@ pub struct FrameObservation {
     pub arena: Vec<MarkerSighting>,
     /// How many of `arena` were recovered from rejected quads.
     pub recovered: usize,
+    /// True when only windows of the frame were searched (a settled fixed camera).
+    pub windowed: bool,
     /// The frame's own camera pose.
     pub pose: Option<ArenaPose>,
     /// The robot marker's corners (TL, TR, BR, BL), pixels.
@@ -181,6 +184,81 @@ impl Localizer {
             time,
             arena,
             recovered,
+            windowed: false,
+            pose,
+            robot,
+        }
+    }
+
+    /// Observes one frame given what earlier frames showed: only windows around the robot's
+    /// predicted position and a few arena markers are searched, and the whole frame only when
+    /// one of them is not found there.
+    pub fn observe_hinted(
+        &self,
+        frame: u64,
+        time: f64,
+        image: &GrayImage,
+        hint: Option<&Hint>,
+    ) -> FrameObservation {
+        let Some(h) = hint else {
+            return self.observe(frame, time, image);
+        };
+        let (w, hgt) = (image.width(), image.height());
+        let detect_in = |win: Window| -> Vec<Detection> {
+            let mut d = self.detector.detect(&crop(image, win));
+            for det in &mut d {
+                for c in &mut det.corners {
+                    c.x += win.0 as f64;
+                    c.y += win.1 as f64;
+                }
+            }
+            d
+        };
+        let r = &self.map.robot;
+        let robot = h.robot.and_then(|(p, v, t0)| {
+            let dt = (time - t0).max(0.0);
+            let center = p + v * dt;
+            // Room for the marker, for a change of speed over the gap, and for turning.
+            let half = r.side + 0.5 * v.norm() * dt + 0.05;
+            let q = project_square(&self.camera, &h.t_camera_world, center, half, r.height)?;
+            let win = window(&q, 4.0, w, hgt)?;
+            self.sort_detections(&detect_in(win)).1
+        });
+        let mut arena = vec![];
+        for id in &h.markers {
+            let Some(world) = self.map.corners(*id) else {
+                continue;
+            };
+            let Some(q) = world
+                .iter()
+                .map(|p| self.camera.project(&(h.t_camera_world * p)))
+                .collect::<Option<Vec<Point2<f64>>>>()
+            else {
+                continue;
+            };
+            let side = area(&[q[0], q[1], q[2], q[3]]).sqrt();
+            let Some(win) = window(&q, (0.6 * side).max(12.0), w, hgt) else {
+                continue;
+            };
+            if let Some(s) = self
+                .sort_detections(&detect_in(win))
+                .0
+                .into_iter()
+                .find(|s| s.id == *id)
+            {
+                arena.push(s);
+            }
+        }
+        if robot.is_none() || arena.len() < h.markers.len().div_ceil(2).max(3) {
+            return self.observe(frame, time, image);
+        }
+        let pose = estimate_arena_pose(&self.camera, &self.map, &arena, &self.config.arena);
+        FrameObservation {
+            frame,
+            time,
+            arena,
+            recovered: 0,
+            windowed: true,
             pose,
             robot,
         }

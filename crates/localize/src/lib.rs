@@ -37,6 +37,8 @@ pub mod record;
 pub mod report;
 /// The robot marker on its plane.
 pub mod robot;
+/// Searching windows of a frame when the camera pose is settled.
+pub mod roi;
 /// Kalman/RTS smoothing.
 pub mod smooth;
 

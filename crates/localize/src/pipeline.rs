@@ -3,6 +3,7 @@
 //! thread, which keeps the fixed-camera periods and the records. At most about four batches
 //! of frames are alive at once, whatever the length of the video.
 
+use std::collections::VecDeque;
 use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
 
 use rayon::prelude::*;
@@ -17,7 +18,9 @@ use crate::config::LocalizeConfig;
 use crate::fixed::{Assignment, StillCamera, StillPeriod};
 use crate::frame::{FrameObservation, Localizer};
 use crate::record::{FrameRecord, RecordInput, Status, make_record};
+use crate::roi::{CHECK_MARKERS, Hint, spread};
 use crate::smooth::smooth_records;
+use tagtrail_geometry::nalgebra::{Point2, Vector2};
 
 /// Where the source broke, when it did.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -39,6 +42,8 @@ pub struct Trace {
     pub periods: Vec<StillPeriod>,
     /// Set when the source ended with an error (truncated or corrupt video).
     pub decode_failure: Option<DecodeFailure>,
+    /// Frames searched only in windows (a settled fixed camera; see `roi.rs`).
+    pub windowed_frames: u64,
 }
 
 impl Trace {
@@ -89,7 +94,11 @@ pub trait Observer {
 pub struct Quiet;
 impl Observer for Quiet {}
 
-type Batch = Vec<Frame>;
+type Batch = (Vec<Frame>, Option<Hint>);
+
+/// Frames per batch: fixed, so that the hints (and so the results) do not depend on the
+/// number of threads.
+const DEFAULT_BATCH: usize = 8;
 type Done = Vec<(FrameObservation, Option<GrayImage>)>;
 
 /// Video (or any frame source) to robot trace. See the crate docs.
@@ -104,7 +113,7 @@ pub fn localize<S: FrameSource + ?Sized>(
     let batch = if config.batch > 0 {
         config.batch
     } else {
-        2 * rayon::current_num_threads().max(1)
+        DEFAULT_BATCH
     };
     let total = source.frame_count();
     let keep_images = observer.wants_images();
@@ -114,6 +123,10 @@ pub fn localize<S: FrameSource + ?Sized>(
         still: config.fixed_camera.clone().map(StillCamera::new),
         records: vec![],
         total,
+        consumed: 0,
+        hints: VecDeque::new(),
+        last_robot: VecDeque::new(),
+        windowed: 0,
     };
     let mut decode_failure = None;
     let mut decoded = 0u64;
@@ -122,11 +135,16 @@ pub fn localize<S: FrameSource + ?Sized>(
         let (to_main, from_worker): (SyncSender<Done>, Receiver<Done>) = sync_channel(2);
         let worker_loc = &loc;
         scope.spawn(move || {
-            while let Ok(frames) = from_main.recv() {
+            while let Ok((frames, hint)) = from_main.recv() {
                 let done: Done = frames
                     .into_par_iter()
                     .map(|f| {
-                        let obs = worker_loc.observe(f.index, f.pts_seconds, &f.image);
+                        let obs = worker_loc.observe_hinted(
+                            f.index,
+                            f.pts_seconds,
+                            &f.image,
+                            hint.as_ref(),
+                        );
                         (obs, keep_images.then_some(f.image))
                     })
                     .collect();
@@ -136,10 +154,11 @@ pub fn localize<S: FrameSource + ?Sized>(
             }
         });
         let mut in_flight = 0usize;
-        let mut pending: Batch = Vec::with_capacity(batch);
-        let send = |pending: &mut Batch,
-                    in_flight: &mut usize,
-                    sink: &mut Sink|
+        let mut pending: Vec<Frame> = Vec::with_capacity(batch);
+        let mut sent = 0usize;
+        let mut send = |pending: &mut Vec<Frame>,
+                        in_flight: &mut usize,
+                        sink: &mut Sink|
          -> Result<(), LocalizeError> {
             // Never more than two batches out: the worker can always hand its result back.
             while *in_flight >= 2 {
@@ -147,9 +166,13 @@ pub fn localize<S: FrameSource + ?Sized>(
                 *in_flight -= 1;
                 sink.take(done)?;
             }
+            // Batch n searches with the state after batch n - 2, which is consumed by now
+            // (at most one batch is out): the same hint whatever the threads' timing.
+            let hint = sent.checked_sub(2).and_then(|k| sink.hint_after(k));
             to_worker
-                .send(std::mem::take(pending))
+                .send((std::mem::take(pending), hint))
                 .expect("the worker is running");
+            sent += 1;
             *in_flight += 1;
             while let Ok(done) = from_worker.try_recv() {
                 *in_flight -= 1;
@@ -197,7 +220,10 @@ pub fn localize<S: FrameSource + ?Sized>(
         Ok(())
     })?;
     let Sink {
-        still, mut records, ..
+        still,
+        mut records,
+        windowed,
+        ..
     } = sink;
     if decoded == 0 {
         return Err(LocalizeError::NoFrames {
@@ -253,6 +279,7 @@ pub fn localize<S: FrameSource + ?Sized>(
         records,
         periods,
         decode_failure,
+        windowed_frames: windowed,
     })
 }
 
@@ -263,11 +290,71 @@ struct Sink<'a> {
     still: Option<StillCamera>,
     records: Vec<FrameRecord>,
     total: Option<u64>,
+    /// Batches consumed.
+    consumed: usize,
+    /// The hint after each of the last batches consumed: `(batch, hint)`.
+    hints: VecDeque<(usize, Option<Hint>)>,
+    /// The robot marker's last two centres: `(time, centre)`.
+    last_robot: VecDeque<(f64, Point2<f64>)>,
+    /// Frames observed in windows only.
+    windowed: u64,
 }
 
 impl Sink<'_> {
+    /// The hint made after batch `k` was consumed.
+    fn hint_after(&self, k: usize) -> Option<Hint> {
+        self.hints
+            .iter()
+            .find(|(b, _)| *b == k)
+            .and_then(|(_, h)| h.clone())
+    }
+
+    /// What the next batches may assume: a settled fixed camera, and where the robot was.
+    fn make_hint(&self) -> Option<Hint> {
+        let (t_camera_world, ids) = self.still.as_ref()?.settled()?;
+        let robot = match (self.last_robot.front(), self.last_robot.back()) {
+            (Some(&(t0, p0)), Some(&(t1, p1))) if t1 > t0 && t1 - t0 < 0.5 => {
+                Some((p1, (p1 - p0) / (t1 - t0), t1))
+            }
+            (_, Some(&(t1, p1))) => Some((p1, Vector2::zeros(), t1)),
+            _ => None,
+        };
+        Some(Hint {
+            t_camera_world,
+            markers: spread(&ids, CHECK_MARKERS),
+            robot,
+        })
+    }
+
     fn take(&mut self, done: Done) -> Result<(), LocalizeError> {
+        self.take_frames(done)?;
+        let hint = self.make_hint();
+        self.hints.push_back((self.consumed, hint));
+        if self.hints.len() > 3 {
+            self.hints.pop_front();
+        }
+        self.consumed += 1;
+        Ok(())
+    }
+
+    fn remember_robot(&mut self, record: &FrameRecord) {
+        let Some(e) = record.raw else { return };
+        let r = &self.loc.map.robot;
+        let (s, c) = e.heading.sin_cos();
+        // Back from the reference point to the marker centre.
+        let centre = Point2::new(
+            e.x - (c * r.offset[0] - s * r.offset[1]),
+            e.y - (s * r.offset[0] + c * r.offset[1]),
+        );
+        self.last_robot.push_back((record.time, centre));
+        if self.last_robot.len() > 2 {
+            self.last_robot.pop_front();
+        }
+    }
+
+    fn take_frames(&mut self, done: Done) -> Result<(), LocalizeError> {
         for (obs, image) in done {
+            self.windowed += u64::from(obs.windowed);
             let record = match &mut self.still {
                 None => {
                     let r = self.loc.record(&obs);
@@ -289,6 +376,7 @@ impl Sink<'_> {
                     mine.unwrap_or_else(|| self.loc.record(&obs))
                 }
             };
+            self.remember_robot(&record);
             if let Some(img) = &image {
                 self.observer.frame(img, &obs, &record).map_err(|message| {
                     LocalizeError::Observer {

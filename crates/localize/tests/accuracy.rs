@@ -76,3 +76,72 @@ fn builtin_arena_tripod_per_frame_and_fixed() {
     assert_eq!(n, 8);
     assert!(mean < 0.0002 && max < 0.0005 && head.to_degrees() < 0.1);
 }
+
+#[test]
+fn fixed_camera_finds_the_bump_and_searches_windows_when_settled() {
+    // 12 frames from one tripod position, then the tripod is bumped (5 cm, a slight turn) and
+    // 12 more frames follow: two still periods, each localized with its own pose.
+    let (mut frames, camera, mut truth) = render(&common::tripod_spec_from(
+        [0.95, -0.75, 1.55],
+        12,
+        10.0,
+        0.3,
+        1.5,
+    ));
+    let (more, _, more_truth) = render(&common::tripod_spec_from(
+        [1.0, -0.73, 1.56],
+        12,
+        10.0,
+        0.6,
+        1.5,
+    ));
+    for (k, mut f) in more.into_iter().enumerate() {
+        f.index = 12 + k as u64;
+        f.pts_seconds = (12 + k) as f64 / 10.0;
+        frames.push(f);
+    }
+    truth.extend(more_truth);
+    let layout = builtin::builtin_arena();
+    let config = LocalizeConfig {
+        fixed_camera: Some(tagtrail_localize::FixedCameraConfig {
+            pool_frames: 4,
+            ..Default::default()
+        }),
+        ..Default::default()
+    };
+    let trace = localize(
+        &mut VecSource::new(frames),
+        &layout,
+        &camera,
+        &config,
+        &mut Quiet,
+    )
+    .unwrap();
+    let periods: Vec<(u64, u64)> = trace
+        .periods
+        .iter()
+        .map(|p| (p.first_frame, p.last_frame))
+        .collect();
+    assert_eq!(periods, vec![(0, 11), (12, 23)], "{periods:?}");
+    assert!(
+        trace
+            .records
+            .iter()
+            .all(|r| r.period == Some((r.frame >= 12) as usize))
+    );
+    assert!(
+        trace.windowed_frames >= 8,
+        "windowed {}",
+        trace.windowed_frames
+    );
+    let (mean, max, head, n) = errors(&trace, &truth);
+    eprintln!(
+        "bumped: mean {:.4} cm max {:.4} cm heading {:.4} deg over {n}, windowed {}",
+        mean * 100.0,
+        max * 100.0,
+        head.to_degrees(),
+        trace.windowed_frames
+    );
+    assert_eq!(n, 24);
+    assert!(mean < 0.0002 && max < 0.0005 && head.to_degrees() < 0.1);
+}

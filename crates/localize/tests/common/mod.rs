@@ -41,13 +41,19 @@ impl FrameSource for VecSource {
 /// A phone-like tripod sequence over the built-in arena: 1080p, ~65° FOV, distortion, noise
 /// and slight blur; `frames` frames at `fps`, the robot starting `start` metres along the route.
 pub fn tripod_spec(frames: usize, fps: f64, start: f64, noise: f64) -> String {
+    tripod_spec_from([0.95, -0.75, 1.55], frames, fps, start, noise)
+}
+
+/// As [`tripod_spec`] with the camera at `eye`.
+pub fn tripod_spec_from(eye: [f64; 3], frames: usize, fps: f64, start: f64, noise: f64) -> String {
+    let [ex, ey, ez] = eye;
     format!(
         r#"
 fps = {fps}
 frames = {frames}
 [scene]
 seed = 11
-t_world_camera = {{ eye = [0.95, -0.75, 1.55], target = [0.9, 0.8, 0.0] }}
+t_world_camera = {{ eye = [{ex}, {ey}, {ez}], target = [0.9, 0.8, 0.0] }}
 [scene.camera]
 width = 1920
 height = 1080
