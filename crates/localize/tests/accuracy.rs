@@ -145,3 +145,51 @@ fn fixed_camera_finds_the_bump_and_searches_windows_when_settled() {
     assert_eq!(n, 24);
     assert!(mean < 0.0002 && max < 0.0005 && head.to_degrees() < 0.1);
 }
+
+#[test]
+fn robot_offset_and_forward_axis_come_from_the_layout() {
+    // The robot's reference point 6 cm behind and 2 cm left of the marker centre, and the
+    // marker mounted with its right edge forward.
+    let spec = tripod_spec(4, 10.0, 0.6, 1.5).replace(
+        "start = 0.6",
+        "start = 0.6\nrobot = { dictionary = \"DICT_7X7_50\", id = 0, side = 0.09, height = 0.105, forward = \"right\", offset = [-0.06, 0.02] }",
+    );
+    let (frames, camera, truth) = render(&spec);
+    let mut layout = builtin::builtin_arena();
+    let robot = layout.robot.as_mut().unwrap();
+    robot.forward = tagtrail_markers::layout::Forward::Right;
+    robot.offset = [-0.06, 0.02];
+    let trace = localize(
+        &mut VecSource::new(frames.clone()),
+        &layout,
+        &camera,
+        &LocalizeConfig::default(),
+        &mut Quiet,
+    )
+    .unwrap();
+    let (mean, max, head, n) = errors(&trace, &truth);
+    eprintln!(
+        "offset: mean {:.4} cm max {:.4} cm heading {:.4} deg",
+        mean * 100.0,
+        max * 100.0,
+        head.to_degrees()
+    );
+    assert_eq!(n, 4);
+    assert!(mean < 0.0003 && max < 0.0006 && head.to_degrees() < 0.1);
+    // With the default (top edge forward, no offset) the same video reads 90° off and the
+    // marker centre instead of the reference point.
+    let trace = localize(
+        &mut VecSource::new(frames),
+        &builtin::builtin_arena(),
+        &camera,
+        &LocalizeConfig::default(),
+        &mut Quiet,
+    )
+    .unwrap();
+    let (_, _, head, _) = errors(&trace, &truth);
+    assert!(
+        (head.to_degrees() - 90.0).abs() < 0.2,
+        "{}",
+        head.to_degrees()
+    );
+}
