@@ -39,6 +39,8 @@ enum Command {
     Localize(cmd::localize::Args),
     /// One shot: calibrate from the video's arena markers when no camera is given, then localize.
     Track(cmd::track::Args),
+    /// A whole competition judged end to end on the built-in example, checked against the truth.
+    Demo(cmd::demo::Args),
 }
 
 fn main() {
@@ -62,6 +64,7 @@ fn main() {
         Command::Ideal(a) => cmd::ideal::run(a),
         Command::Localize(a) => cmd::localize::run(a),
         Command::Track(a) => cmd::track::run(a),
+        Command::Demo(a) => cmd::demo::run(a),
     };
     match result {
         Ok(code) => std::process::exit(code),

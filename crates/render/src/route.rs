@@ -68,6 +68,27 @@ impl Route {
                 }
             }
         }
+        Self::from_polyline(points)
+    }
+
+    /// A route through explicit points (layout plane, metres), driven in order.
+    pub fn from_points(points: &[[f64; 2]]) -> Result<Route, RenderError> {
+        let mut pts: Vec<Point2<f64>> = Vec::with_capacity(points.len());
+        for (i, p) in points.iter().enumerate() {
+            if !(p[0].is_finite() && p[1].is_finite()) {
+                return Err(RenderError::Sequence(format!(
+                    "motion.path point {i} is not finite: {p:?}"
+                )));
+            }
+            let p = Point2::new(p[0], p[1]);
+            if pts.last().is_none_or(|q| (q - p).norm() > 1e-12) {
+                pts.push(p);
+            }
+        }
+        Self::from_polyline(pts)
+    }
+
+    fn from_polyline(points: Vec<Point2<f64>>) -> Result<Route, RenderError> {
         if points.len() < 2 {
             return Err(RenderError::Sequence("the route has no length".into()));
         }
@@ -114,6 +135,17 @@ impl Route {
 mod tests {
     use super::*;
     use tagtrail_markers::builtin::builtin_arena;
+
+    #[test]
+    fn explicit_points_make_a_route() {
+        let r = Route::from_points(&[[0.0, 0.0], [0.3, 0.0], [0.3, 0.4]]).unwrap();
+        assert!((r.length() - 0.7).abs() < 1e-12);
+        assert!((r.point_at(0.5) - Point2::new(0.3, 0.2)).norm() < 1e-12);
+        let (_, h) = r.pose_at(0.6);
+        assert!((h - std::f64::consts::FRAC_PI_2).abs() < 1e-9);
+        assert!(Route::from_points(&[[0.0, 0.0]]).is_err());
+        assert!(Route::from_points(&[[0.0, 0.0], [f64::NAN, 1.0]]).is_err());
+    }
 
     #[test]
     fn branches_chain_and_reverse_where_needed() {

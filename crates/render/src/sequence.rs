@@ -58,7 +58,12 @@ pub struct TripodSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub layout_plane: Option<usize>,
     /// Branches of the track, by index in the layout's `path` list, driven in order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub branches: Vec<usize>,
+    /// Or an explicit route: a polyline in the layout plane's frame, metres (for runs that
+    /// leave the line: a wobble, a shortcut, a stop). Exactly one of the two is given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub path: Option<Vec<[f64; 2]>>,
     /// Speed along the route, m/s (default 0.1).
     #[serde(default = "default_speed")]
     pub speed: f64,
@@ -284,11 +289,20 @@ fn tripod(scene: &mut Scene, t: TripodSpec, fps: f64) -> Result<(State, usize), 
             )));
         }
     };
-    let track = layout
-        .track
-        .as_ref()
-        .ok_or_else(|| RenderError::Sequence(format!("layout `{}` has no track", layout.name)))?;
-    let route = Route::from_track(track, &t.branches)?;
+    let route = match (&t.path, t.branches.is_empty()) {
+        (Some(points), true) => Route::from_points(points)?,
+        (None, _) => {
+            let track = layout.track.as_ref().ok_or_else(|| {
+                RenderError::Sequence(format!("layout `{}` has no track", layout.name))
+            })?;
+            Route::from_track(track, &t.branches)?
+        }
+        (Some(_), false) => {
+            return Err(RenderError::Sequence(
+                "give motion.branches or motion.path, not both".into(),
+            ));
+        }
+    };
     let robot = t
         .robot
         .or(layout.robot.clone())

@@ -2,6 +2,7 @@
 
 pub mod arena;
 pub mod calibrate;
+pub mod demo;
 pub mod detect;
 pub mod dock;
 pub mod evaluate;
