@@ -85,7 +85,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
 /// Times every decoder of this build over the whole file (decode and conversion to gray).
 fn time_decoders(path: &Path) -> Result<(), Box<dyn std::error::Error>> {
-    report("OpenH264, 1 thread", time(Mp4Source::open(path)?)?);
+    match Mp4Source::open(path) {
+        Ok(source) => report("OpenH264, 1 thread", time(source)?),
+        Err(e) => println!("decode OpenH264: {e}"),
+    }
     #[cfg(feature = "ffmpeg")]
     for (label, threads) in [("1 thread", 1), ("2 threads", 2), ("auto threads", 0)] {
         let config = tagtrail_video::FfmpegConfig { threads };
