@@ -4,6 +4,17 @@
 use tagtrail_dock::sim::{SimConfig, batch, simulate, summarize};
 use tagtrail_dock::{DockConfig, Method, PerceptionConfig};
 
+/// This thread's CPU time, s.
+fn thread_cpu() -> f64 {
+    let mut t = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime writes one timespec through a valid pointer.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) };
+    t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
+}
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     let runs: usize = args.next().map_or(Ok(20), |s| s.parse())?;
@@ -20,7 +31,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let threads = rayon::current_num_threads();
     let mut summaries = Vec::new();
     for m in methods {
-        let (results, wall) = simulate(&sim, &cfg, &per, m, runs, seed)?;
+        let (results, wall) = simulate(&sim, &cfg, &per, m, runs, seed, Some(&thread_cpu))?;
         for r in results.iter().filter(|r| !r.success).take(3) {
             println!(
                 "  {} run {}: {:.4} m {:.2} deg {:?} t={:.1}s frames {} det {}",
@@ -34,6 +45,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 r.detected
             );
         }
+        let full: u32 = results.iter().map(|r| r.full_frames).sum();
+        let n = results.len().max(1) as f64;
+        println!(
+            "  {}: whole-image renders per run {:.2}",
+            m.name(),
+            full as f64 / n
+        );
         summaries.push(summarize(m, &results, wall, threads));
     }
     batch::add_improvements(&mut summaries);
@@ -49,7 +67,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             s.mean_time_s,
             s.mean_frames,
             s.mean_pixels_per_frame,
-            s.dockings_per_s_per_core,
+            s.dockings_per_s_per_core.unwrap_or(0.0),
             s.failures
         );
     }

@@ -97,7 +97,8 @@ pub struct PerceptionConfig {
     pub roi_grow: f64,
     /// And at least this many pixels on each side (default 16).
     pub roi_margin_px: usize,
-    /// Frames without the marker after which the whole image is searched again (default 1).
+    /// Images without the marker after which the whole image is searched again (default 2;
+    /// each miss before that triples the window's growth).
     pub roi_patience: u32,
     /// While nothing is tracked, read only every n-th image (default 3): a whole-image
     /// search costs ~10x a tracked window, and at 10-15 fps a few searches a second find
@@ -111,7 +112,7 @@ impl Default for PerceptionConfig {
             detect: DetectConfig::default(),
             roi_grow: 0.25,
             roi_margin_px: 16,
-            roi_patience: 1,
+            roi_patience: 2,
             search_every: 3,
         }
     }
@@ -181,8 +182,12 @@ impl Perception {
             x1 = x1.max(q.x);
             y1 = y1.max(q.y);
         }
-        let grow =
-            |extent: f64| (extent * self.config.roi_grow).max(self.config.roi_margin_px as f64);
+        // After a miss the window widens (the marker moved more than expected) before the
+        // whole image is searched.
+        let widen = 1.0 + 2.0 * self.misses as f64;
+        let grow = |extent: f64| {
+            (extent * self.config.roi_grow).max(self.config.roi_margin_px as f64) * widen
+        };
         let (gx, gy) = (grow(x1 - x0), grow(y1 - y0));
         let x0 = (x0 - gx).floor().clamp(0.0, w - 1.0);
         let y0 = (y0 - gy).floor().clamp(0.0, h - 1.0);

@@ -15,9 +15,19 @@ fn run(
         .num_threads(threads)
         .build()
         .unwrap();
-    pool.install(|| simulate(sim, cfg, &PerceptionConfig::default(), method, runs, seed))
-        .unwrap()
-        .0
+    pool.install(|| {
+        simulate(
+            sim,
+            cfg,
+            &PerceptionConfig::default(),
+            method,
+            runs,
+            seed,
+            None,
+        )
+    })
+    .unwrap()
+    .0
 }
 
 #[test]
@@ -26,6 +36,7 @@ fn same_seed_same_runs_whatever_the_thread_count() {
     let a = run(&sim, &cfg, Method::Curvature, 3, 42, 1);
     let b = run(&sim, &cfg, Method::Curvature, 3, 42, 2);
     assert_eq!(a, b);
+    assert!(a.iter().all(|r| r.cpu_s.is_none()));
     let c = run(&sim, &cfg, Method::Curvature, 1, 43, 1);
     assert_ne!(a[0].start, c[0].start, "another seed starts elsewhere");
     // Every method meets the same starts.

@@ -84,7 +84,7 @@ fn simulate_cmd(a: SimulateArgs) -> Result<i32> {
     let mut all_runs = Vec::new();
     for m in methods {
         let (runs, wall) = pool
-            .install(|| simulate(&sim, &cfg, &per, m, a.runs, a.seed))
+            .install(|| simulate(&sim, &cfg, &per, m, a.runs, a.seed, Some(&thread_cpu)))
             .with_context(|| format!("simulating {}", m.name()))?;
         summaries.push(summarize(m, &runs, wall, threads));
         all_runs.push(runs);
@@ -115,6 +115,17 @@ fn simulate_cmd(a: SimulateArgs) -> Result<i32> {
         std::fs::write(path, html).with_context(|| format!("writing {}", path.display()))?;
     }
     Ok(0)
+}
+
+/// This thread's CPU time, s: the cost of a docking on a machine others share.
+fn thread_cpu() -> f64 {
+    let mut t = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime writes one timespec through a valid pointer.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) };
+    t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
 }
 
 fn print_table(rows: &[Vec<String>]) {

@@ -24,7 +24,12 @@ pub fn run_seed(seed: u64, index: usize) -> u64 {
     Rng::fork(seed, index as u64).next_u64()
 }
 
-/// Runs `runs` dockings of `method` on the rayon pool. Also returns the wall time, s.
+/// A clock of the CPU time used by the calling thread, seconds (the CLI passes the OS's
+/// per-thread CPU clock): on a shared machine, wall time says little about the cost.
+pub type ThreadClock = dyn Fn() -> f64 + Sync;
+
+/// Runs `runs` dockings of `method` on the rayon pool. Also returns the wall time, s. With
+/// `clock`, each run's `cpu_s` is the thread CPU time it took.
 pub fn simulate(
     sim: &SimConfig,
     cfg: &DockConfig,
@@ -32,6 +37,7 @@ pub fn simulate(
     method: Method,
     runs: usize,
     seed: u64,
+    clock: Option<&ThreadClock>,
 ) -> Result<(Vec<RunResult>, f64), DockError> {
     sim.validate()?;
     cfg.validate()?;
@@ -49,7 +55,14 @@ pub fn simulate(
         .into_par_iter()
         .map_init(
             || (world.clone(), perception.clone()),
-            |(w, p), i| run_one(sim, cfg, method, i, run_seed(seed, i), w, p),
+            |(w, p), i| {
+                let t0 = clock.map(|c| c());
+                let mut r = run_one(sim, cfg, method, i, run_seed(seed, i), w, p)?;
+                if let (Some(c), Some(t0)) = (clock, t0) {
+                    r.cpu_s = Some(c() - t0);
+                }
+                Ok(r)
+            },
         )
         .collect();
     Ok((results?, started.elapsed().as_secs_f64()))
@@ -92,8 +105,13 @@ pub struct MethodSummary {
     pub wall_s: f64,
     /// Threads of the pool.
     pub threads: usize,
-    /// Simulated dockings per wall second per thread.
-    pub dockings_per_s_per_core: f64,
+    /// Simulated dockings per wall second per thread (only meaningful on an idle machine).
+    pub dockings_per_wall_s_per_thread: f64,
+    /// Simulated dockings per second of CPU time: per core, whatever else runs (when the
+    /// runs were timed).
+    pub dockings_per_s_per_core: Option<f64>,
+    /// Mean CPU time of a docking, s (when timed).
+    pub mean_cpu_s: Option<f64>,
 }
 
 /// Summarises one batch.
@@ -126,6 +144,7 @@ pub fn summarize(method: Method, runs: &[RunResult], wall_s: f64, threads: usize
         }
     }
     let frames: f64 = runs.iter().map(|r| r.frames as f64).sum();
+    let cpu: Option<f64> = runs.iter().map(|r| r.cpu_s).sum();
     let pixels: f64 = runs.iter().map(|r| r.pixels as f64).sum();
     MethodSummary {
         method: method.name().into(),
@@ -145,11 +164,13 @@ pub fn summarize(method: Method, runs: &[RunResult], wall_s: f64, threads: usize
         mean_pixels_per_frame: if frames > 0.0 { pixels / frames } else { 0.0 },
         wall_s,
         threads,
-        dockings_per_s_per_core: if wall_s > 0.0 {
+        dockings_per_wall_s_per_thread: if wall_s > 0.0 {
             runs.len() as f64 / wall_s / threads.max(1) as f64
         } else {
             0.0
         },
+        dockings_per_s_per_core: cpu.filter(|c| *c > 0.0).map(|c| runs.len() as f64 / c),
+        mean_cpu_s: cpu.map(|c| c / n),
     }
 }
 

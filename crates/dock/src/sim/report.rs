@@ -43,8 +43,13 @@ pub fn table_rows(summaries: &[MethodSummary]) -> Vec<Vec<String>> {
     row("improvement [%]", &|s| {
         s.improvement_pct.map_or("-".into(), |p| format!("{p:.1}"))
     });
-    row("dockings/s/core", &|s| {
-        format!("{:.2}", s.dockings_per_s_per_core)
+    row("CPU s per docking", &|s| match s.mean_cpu_s {
+        Some(c) if s.mean_frames > 0.0 => format!("{c:.3}"),
+        _ => "-".into(),
+    });
+    row("dockings/s/core", &|s| match s.dockings_per_s_per_core {
+        Some(d) if s.mean_frames > 0.0 => format!("{d:.2}"),
+        _ => "-".into(),
     });
     rows
 }

@@ -11,7 +11,7 @@ use crate::config::DockConfig;
 use crate::error::DockError;
 use crate::frames::{Se2, wrap};
 use crate::method::{Docker, Method};
-use crate::perception::{FrameResult, Perception};
+use crate::perception::{FrameResult, Perception, Roi};
 use crate::sim::SimConfig;
 use crate::sim::kinematics::Base;
 use crate::sim::world::World;
@@ -50,6 +50,11 @@ pub struct RunResult {
     pub detected: u32,
     /// Pixels rendered over the run.
     pub pixels: u64,
+    /// Images rendered whole (nothing tracked: a search of the full image).
+    pub full_frames: u32,
+    /// Thread CPU time of the run, s (set by [`simulate`](crate::sim::simulate) when given
+    /// a clock).
+    pub cpu_s: Option<f64>,
     /// True robot positions, one per control step, metres (world x, y).
     pub trajectory: Vec<[f32; 2]>,
 }
@@ -89,7 +94,7 @@ pub fn run_one(
     let mut in_flight: VecDeque<(f64, Command)> = VecDeque::new();
     let mut frames_pending: VecDeque<(usize, FrameResult)> = VecDeque::new();
     let mut active = Command::STOP;
-    let (mut frames, mut detected, mut pixels) = (0u32, 0u32, 0u64);
+    let (mut frames, mut detected, mut pixels, mut full_frames) = (0u32, 0u32, 0u64, 0u32);
     let mut trajectory = vec![[start.x as f32, start.y as f32]];
     let mut k = 0usize;
     let mut last_theta = base.odometry.theta;
@@ -114,6 +119,7 @@ pub fn run_one(
             let result = perception.process_window(&img, roi, t);
             frames += 1;
             pixels += roi.area() as u64;
+            full_frames += (roi == Roi::full(&sim.camera)) as u32;
             detected += result.dock.is_some() as u32;
             frames_pending.push_back((k + sim.frame_delay_steps, result));
         }
@@ -176,6 +182,8 @@ pub fn run_one(
         frames,
         detected,
         pixels,
+        full_frames,
+        cpu_s: None,
         trajectory,
     })
 }
