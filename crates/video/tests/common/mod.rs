@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use tagtrail_image::GrayImage;
-use tagtrail_video::{Mp4Writer, Mp4WriterConfig};
+use tagtrail_video::{Frame, Mp4Writer, Mp4WriterConfig, VideoError};
 
 /// Frame `i` of a synthetic sequence: a diagonal gradient drifting right plus two squares
 /// moving in opposite directions, a dark one and a bright one (texture for the motion search,
@@ -78,4 +78,55 @@ pub fn have_tool(tool: &str, test: &str) -> bool {
         eprintln!("\n*** SKIPPED {test}: `{tool}` is not installed (apt-get install ffmpeg) ***\n");
     }
     ok
+}
+
+/// Resident set size of this process in bytes, from `/proc/self/statm` (Linux).
+fn rss_bytes() -> Option<u64> {
+    let statm = std::fs::read_to_string("/proc/self/statm").ok()?;
+    let pages: u64 = statm.split_whitespace().nth(1)?.parse().ok()?;
+    Some(pages * 4096)
+}
+
+/// Decodes `frames` frames of `width` x `height` from `source` and asserts that the resident
+/// set grows by less than a tenth of what keeping the frames would cost. Call it from a test
+/// binary with one test only: RSS is per process.
+pub fn assert_rss_flat(
+    what: &str,
+    mut source: impl Iterator<Item = Result<Frame, VideoError>>,
+    width: usize,
+    height: usize,
+    frames: usize,
+) {
+    if rss_bytes().is_none() {
+        eprintln!("\n*** SKIPPED {what} memory test: no /proc/self/statm ***\n");
+        return;
+    }
+    // Warm up: decoder buffers and the allocator's pools reach their steady size.
+    for _ in 0..30 {
+        source.next().unwrap().unwrap();
+    }
+    let before = rss_bytes().unwrap();
+    let mut peak = before;
+    let mut count = 30;
+    let mut checksum = 0u64;
+    for frame in source {
+        let frame = frame.unwrap();
+        checksum += frame.image.get(width / 2, height / 2) as u64;
+        count += 1;
+        if count % 50 == 0 {
+            peak = peak.max(rss_bytes().unwrap());
+        }
+    }
+    let growth = peak.saturating_sub(before);
+    assert_eq!(count, frames);
+    // Keeping the frames would cost (frames - 30) * width * height bytes; allow a tenth.
+    let kept = ((frames - 30) * width * height) as u64;
+    eprintln!(
+        "{what}: RSS {:.1} MB after warm-up, peak growth {:.2} MB over {} frames (keeping them: {:.1} MB), checksum {checksum}",
+        before as f64 / 1e6,
+        growth as f64 / 1e6,
+        frames - 30,
+        kept as f64 / 1e6
+    );
+    assert!(growth < kept / 10, "{what}: RSS grew by {growth} bytes");
 }
