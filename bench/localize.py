@@ -65,6 +65,8 @@ def scenes(out, quick):
             robot = None
             eye, target = [0.95, -0.75, 1.55], [0.9, 0.8, 0.0]
             pan_target, pan_distance = [0.9144, 0.9144, 0.0], [1.6, 2.6]
+            # A "hand" 8 cm above the floor over the right edge's markers.
+            occluder = ([1.55, 0.45, 0.08], [0.35, 0.9])
         else:
             run([TAGTRAIL, "arena", "import-ideal", os.path.join(SHARED, "Ideal_File.txt"), "--scale", "1.0048",
                  "--offset-cm", "1.69,2.75", "-o", ey_layout_path], stderr=subprocess.DEVNULL)
@@ -84,7 +86,17 @@ def scenes(out, quick):
             robot["height"] = robot["height"] + 0.001
             eye, target = [0.9144, -0.9, 1.8], [0.9144, 0.85, 0.0]
             pan_target, pan_distance = [0.9144, 0.35, 0.0], [1.1, 1.9]
-        variants = [("clean", 1.5, 0.8)] + ([] if quick else [("hard", 4.0, 2.5)])
+            # A "hand" 8 cm above the floor over a third of the strip.
+            occluder = ([1.1, 0.0, 0.08], [0.5, 0.25])
+        # (name, noise σ, motion blur px, photometric, occluder plane)
+        dim = {"exposure": 0.45, "gradient": [0.5, 0.3], "vignetting": 0.35}
+        hand = {"name": "hand", "t_world_plane": {"rvec": [0, 0, 0], "tvec": occluder[0]},
+                "texture": {"kind": "solid", "size": occluder[1], "level": 0.35}}
+        variants = [("clean", 1.5, 0.8, None, None)] + ([] if quick else [
+            ("noisy+blurred", 4.0, 2.5, None, None),
+            ("dim, uneven light", 1.5, 0.8, dim, None),
+            ("strip partly covered", 1.5, 0.8, None, hand),
+        ])
         pan = {"fps": 10, "frames": 40,
                "scene": {"seed": 2, "t_world_camera": {"eye": [0.9, -1.0, 1.5], "target": [0.9, 0.9, 0.0]},
                          "camera": CAMERA, "degradations": {"noise_sigma": 1.5, "motion_length": 0.8}, "plane": floor},
@@ -92,15 +104,18 @@ def scenes(out, quick):
                           "turns": 0.6, "seed": 11}}
         pan_path = os.path.join(out, f"{arena}_pan.json")
         json.dump(pan, open(pan_path, "w"))
-        for name, noise, blur in variants:
+        for name, noise, blur, light, occluder_plane in variants:
             motion = {"kind": "tripod", "branches": branches, "speed": 0.25, "start": 0.05, "layout_plane": len(tripod_planes) - 1}
             if robot:
                 motion["robot"] = robot
-            tripod = {"fps": 25, "frames": frames,
-                      "scene": {"seed": 7, "t_world_camera": {"eye": eye, "target": target}, "camera": CAMERA,
-                                "degradations": {"noise_sigma": noise, "motion_length": blur}, "plane": tripod_planes},
-                      "motion": motion}
-            tri_path = os.path.join(out, f"{arena}_{name}_tripod.json")
+            planes = tripod_planes + ([occluder_plane] if occluder_plane else [])
+            scene = {"seed": 7, "t_world_camera": {"eye": eye, "target": target}, "camera": CAMERA,
+                     "degradations": {"noise_sigma": noise, "motion_length": blur}, "plane": planes}
+            if light:
+                scene["photometric"] = light
+            tripod = {"fps": 25, "frames": frames, "scene": scene, "motion": motion}
+            slug = name.split(",")[0].split(" ")[0].replace("+", "_")
+            tri_path = os.path.join(out, f"{arena}_{slug}_tripod.json")
             json.dump(tripod, open(tri_path, "w"))
             result.append((arena, name, pan_path, tri_path, layout_arg))
     return result

@@ -13,29 +13,31 @@ cargo build --release -p tagtrail --manifest-path "$root/Cargo.toml"
 bin="$root/target/release/tagtrail"
 "$root/bench/.venv/bin/python" "$root/bench/localize.py" "$bin" "$out" "$@"
 
-# Throughput and memory: the built-in tripod video looped to 60 s (same frames, new timestamps).
-cargo build --release -p tagtrail-localize --example loop_video --manifest-path "$root/Cargo.toml"
+# Throughput and memory: the built-in tripod video looped to 60 s (same frames, new timestamps),
+# through the library (examples/localize_throughput.rs) with OpenH264 and, when it builds
+# (scripts/setup.sh --ffmpeg), FFmpeg; wall time, CPU time and peak RSS from /usr/bin/time.
+# On a shared machine the wall figure depends on the load: CPU seconds per frame do not.
+cargo build --release -p tagtrail-localize --example loop_video --example localize_throughput --manifest-path "$root/Cargo.toml"
 short="$out/builtin_clean_tripod.mp4"
 long="$out/builtin_60s.mp4"
 [ -f "$long" ] || "$root/target/release/examples/loop_video" "$short" "$long" 60
 cam="$out/builtin_camera.yml"
+measure() {  # label binary args...
+  local label="$1"; shift
+  /usr/bin/time -f "%e %U %S %M" -o "$out/time.txt" "$@" > "$out/run.txt"
+  read -r wall user sys rss < "$out/time.txt"
+  echo "$label: $(cat "$out/run.txt"); CPU $(python3 -c "print(f'{($user+$sys):.1f}')") s, peak RSS $((rss / 1024)) MB, load $(cut -d' ' -f1 /proc/loadavg)"
+}
+ex="$root/target/release/examples/localize_throughput"
 for v in "$short" "$long"; do
-  for mode in "" "--fixed-camera"; do
-    /usr/bin/time -f "%e s wall, %M KB peak RSS" -o "$out/time.txt" \
-      "$bin" localize --arena builtin --camera "$cam" --video "$v" -o "$out/throughput.csv" --quiet $mode 2> "$out/stderr.txt"
-    frames=$(wc -l < "$out/throughput.csv")
-    secs=$(cut -d' ' -f1 "$out/time.txt")
-    echo "$(basename "$v") ${mode:-per-frame}: $frames frames, $(cat "$out/time.txt"), $(python3 -c "print(f'{$frames/$secs:.1f}')") frames/s end to end"
-  done
+  measure "$(basename "$v") per-frame, OpenH264" "$ex" "$v" "$cam" builtin
+  measure "$(basename "$v") --fixed-camera, OpenH264" "$ex" "$v" "$cam" builtin --fixed
 done
-# With the ffmpeg decoder (needs scripts/setup.sh --ffmpeg), built apart so the default binary stays.
-if cargo build --release -p tagtrail --features ffmpeg --target-dir "$root/target/bench-ffmpeg" --manifest-path "$root/Cargo.toml" 2>/dev/null; then
-  ff="$root/target/bench-ffmpeg/release/tagtrail"
+if cargo build --release -p tagtrail-localize --features ffmpeg --example localize_throughput \
+    --target-dir "$root/target/bench-ffmpeg" --manifest-path "$root/Cargo.toml" 2>/dev/null; then
+  ff="$root/target/bench-ffmpeg/release/examples/localize_throughput"
   for threads in 1 2; do
-    /usr/bin/time -f "%e s wall, %M KB peak RSS" -o "$out/time.txt" \
-      "$ff" localize --arena builtin --camera "$cam" --video "$long" --decoder ffmpeg --ffmpeg-threads $threads -o "$out/throughput.csv" --quiet 2> "$out/stderr.txt"
-    frames=$(wc -l < "$out/throughput.csv")
-    secs=$(cut -d' ' -f1 "$out/time.txt")
-    echo "$(basename "$long") ffmpeg decoder, $threads thread(s): $frames frames, $(cat "$out/time.txt"), $(python3 -c "print(f'{$frames/$secs:.1f}')") frames/s end to end"
+    measure "$(basename "$long") per-frame, FFmpeg $threads thread(s)" "$ff" "$long" "$cam" builtin --ffmpeg $threads
+    measure "$(basename "$long") --fixed-camera, FFmpeg $threads thread(s)" "$ff" "$long" "$cam" builtin --fixed --ffmpeg $threads
   done
 fi
