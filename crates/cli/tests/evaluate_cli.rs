@@ -172,8 +172,13 @@ fn evaluate_ranks_runs_and_writes_the_metrics_contract() {
     let cut = by_file(&doc, "cut.csv");
     assert_eq!(cut["rank"], 3);
     let skip = cut["skipped_cm"].as_f64().unwrap();
-    let tol = doc["tolerance_cm"].as_f64().unwrap();
-    let want = 40.0 - 2.0 * tol + 0.3;
+    // Skipped where the 45° chord is outside the corridor around both legs.
+    let corridor = cut["corridor_cm"].as_f64().unwrap();
+    assert_eq!(
+        corridor,
+        2.0 * doc["track"]["line_width_cm"].as_f64().unwrap()
+    );
+    let want = 40.0 - 2.0 * corridor;
     assert!(
         (skip - want).abs() < 0.01 * want + 0.3,
         "skip {skip} vs {want}"
@@ -502,6 +507,49 @@ fn real_eyantra_runs_are_judged_plausibly() {
         assert!(
             r["max_deviation_cm"].as_f64().unwrap() > 7.0,
             "the W and the grid entry"
+        );
+        // Riding 2-3 cm inside the curves is off track, not skipped: most of the route is
+        // covered, and the one long skip is the W's second half (the V's right leg and the
+        // narrow rectangle, ~57 cm), which both runs leave out.
+        let c = r["completion"].as_f64().unwrap();
+        let skipped = r["skipped_cm"].as_f64().unwrap();
+        assert!(
+            c > 0.75 && skipped < 250.0,
+            "completion {c}, skipped {skipped}"
+        );
+        let longest = r["skips"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|k| k["length_cm"].as_f64().unwrap())
+            .fold(0.0, f64::max);
+        assert!((50.0..65.0).contains(&longest), "longest skip {longest} cm");
+    }
+    // The line sensor 4.5 cm ahead of the marker follows the line more closely.
+    let o = tagtrail(&[
+        "evaluate",
+        "--ideal",
+        s(&d.join("Ideal_File.txt")),
+        s(&d.join("traces/1.csv")),
+        s(&d.join("traces/2.csv")),
+        "--reference-offset-cm",
+        "4.5",
+        "--json",
+        s(&json),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let ahead: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    for name in ["1.csv", "2.csv"] {
+        let (a, b) = (by_file(&doc, name), by_file(&ahead, name));
+        let m = b["mean_deviation_cm"].as_f64().unwrap();
+        assert!(m < 1.6, "{name}: mean deviation {m} with the offset");
+        assert_eq!(
+            b["start_valid"], true,
+            "{name}: the start zone follows the offset"
+        );
+        assert!(
+            b["completion"].as_f64().unwrap() > a["completion"].as_f64().unwrap(),
+            "{name}"
         );
     }
 }

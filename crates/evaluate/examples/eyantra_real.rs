@@ -90,14 +90,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
         }
     }
-    for apply in [false, true] {
+    for (apply, ahead) in [(false, 0.0), (false, 0.045), (true, 0.0), (true, 0.045)] {
         let mut cfg = EvaluateConfig::default();
         cfg.registration.apply = apply;
+        cfg.trace.reference_offset_m = [ahead, 0.0];
         let ev = Evaluator::new(graph.clone(), cfg)?;
         println!(
-            "route {:.1} cm, tolerance {:.2} cm, registration applied: {apply}",
+            "route {:.1} cm, tolerance {:.2} cm, corridor {:.1} cm, reference {:.1} cm ahead, registration applied: {apply}",
             ev.route().length() * 100.0,
-            ev.tolerance() * 100.0
+            ev.tolerance() * 100.0,
+            ev.corridor() * 100.0,
+            ahead * 100.0
         );
         for name in ["1.csv", "2.csv"] {
             let f = read_trace(&dir.join("traces").join(name), LengthUnit::Cm)?;
@@ -147,22 +150,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     fit.samples_used
                 );
             }
-            for e in &r.episodes {
-                if e.skipped_m > 0.02 || e.max_deviation_m > 0.04 {
-                    println!(
-                        "  episode {:.1}-{:.1} s max {:.1} cm skip {:.1} cm at ({:.0},{:.0})->({:.0},{:.0}) progress {:?}->{:?}",
-                        e.start_s,
-                        e.end_s,
-                        e.max_deviation_m * 100.0,
-                        e.skipped_m * 100.0,
-                        e.leave_point.x * 100.0,
-                        e.leave_point.y * 100.0,
-                        e.rejoin_point.x * 100.0,
-                        e.rejoin_point.y * 100.0,
-                        e.leave_progress_m.map(|v| (v * 100.0).round()),
-                        e.rejoin_progress_m.map(|v| (v * 100.0).round())
-                    );
-                }
+            for k in r.skips.iter().filter(|k| k.length_m() >= 0.02) {
+                let mid = k.track.get(k.track.len() / 2).copied().unwrap_or([0.0; 2]);
+                println!(
+                    "  skip {:?} {:.1} cm, progress {:.0}-{:.0} cm, {:.1}-{:.1} s, around ({:.0}, {:.0}) cm",
+                    k.kind,
+                    k.length_m() * 100.0,
+                    k.from_m * 100.0,
+                    k.to_m * 100.0,
+                    k.leave_s,
+                    k.rejoin_s,
+                    mid[0] * 100.0,
+                    mid[1] * 100.0
+                );
             }
             for w in &r.warnings {
                 println!("  warning: {w}");

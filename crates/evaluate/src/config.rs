@@ -18,6 +18,12 @@ pub struct EvaluateConfig {
     /// A run goes back on track only below `tolerance - hysteresis`, so noise around the
     /// tolerance does not split one excursion into many. Default 0.003 m.
     pub hysteresis_m: f64,
+    /// Half-width of the following corridor: a sample covers the route point it projects
+    /// onto when it is at most this far from it, and track is skipped only where the run
+    /// leaves the corridor and comes back farther along. `None` (default) = the larger of
+    /// two line widths (a corridor four line widths wide: a robot whose marker rides 2-3 cm
+    /// inside a curve still follows the line) and the tolerance.
+    pub corridor_m: Option<f64>,
     /// Excursions shorter than this are not episodes (their samples count as on track).
     /// Default 0.2 s (5 frames at 25 fps).
     pub min_episode_s: f64,
@@ -79,7 +85,8 @@ pub struct TraceConfig {
     /// Longest glitch, samples. Default 3.
     pub spike_len: usize,
     /// The point judged, relative to the localised marker in the robot frame
-    /// `[forward, left]`, metres (e.g. the line sensor ahead of the marker). Default 0.
+    /// `[forward, left]`, metres (e.g. the line sensor ahead of the marker), placed with
+    /// each sample's heading; the start zone grows by the forward part. Default 0.
     pub reference_offset_m: [f64; 2],
 }
 
@@ -111,6 +118,7 @@ impl Default for EvaluateConfig {
             tolerance_m: None,
             localization_m: 0.01,
             hysteresis_m: 0.003,
+            corridor_m: None,
             min_episode_s: 0.2,
             matching: MatchConfig::default(),
             course: CourseConfig::default(),
@@ -174,6 +182,12 @@ impl EvaluateConfig {
             .unwrap_or(line_width_m / 2.0 + self.localization_m)
     }
 
+    /// The half-width of the following corridor for a line of width `line_width_m`.
+    pub fn corridor(&self, line_width_m: f64) -> f64 {
+        self.corridor_m
+            .unwrap_or_else(|| (2.0 * line_width_m).max(self.tolerance(line_width_m)))
+    }
+
     /// Checks every field; the message names the field, its range and the value.
     pub fn validate(&self) -> Result<(), EvaluateError> {
         let pos = |name: &'static str, v: f64| {
@@ -192,6 +206,9 @@ impl EvaluateConfig {
         };
         if let Some(t) = self.tolerance_m {
             pos("tolerance_m", t)?;
+        }
+        if let Some(c) = self.corridor_m {
+            pos("corridor_m", c)?;
         }
         nonneg("localization_m", self.localization_m)?;
         nonneg("hysteresis_m", self.hysteresis_m)?;

@@ -23,7 +23,8 @@ pub struct Episode {
     pub leave_progress_m: Option<f64>,
     /// Route progress where it came back, metres (`None` if it never did).
     pub rejoin_progress_m: Option<f64>,
-    /// Length of route skipped: progress gained while off the line, metres.
+    /// Route length skipped during the episode (the skips of `coverage` that fall in
+    /// it), metres; zero when the robot stayed within the following corridor.
     pub skipped_m: f64,
     /// Where it left the line (the last on-track sample, or the first sample).
     pub leave_point: Point2<f64>,
@@ -82,6 +83,74 @@ pub(crate) fn states(
         i = j + 1;
     }
     (on, brief)
+}
+
+/// What the episodes are made of (indexed like the trace).
+pub(crate) struct EpisodeInput<'a> {
+    pub valid: &'a [usize],
+    pub on: &'a [bool],
+    pub t: &'a [f64],
+    pub p: &'a [Point2<f64>],
+    pub dev: &'a [f64],
+    pub progress: &'a [Option<f64>],
+    /// Leaving above this, back at or below `rejoin`.
+    pub tol: f64,
+    pub rejoin: f64,
+}
+
+/// The off-track episodes: maximal runs of off-track samples, with their crossings of the
+/// tolerance interpolated for the progress, the area `∫ deviation ds` over the steps that
+/// touch them, and no skip yet (see `coverage`).
+pub(crate) fn collect(inp: &EpisodeInput) -> Vec<Episode> {
+    let v = inp.valid;
+    let mut out: Vec<Episode> = Vec::new();
+    let mut i = 0;
+    while i < v.len() {
+        if inp.on[v[i]] {
+            i += 1;
+            continue;
+        }
+        let mut j = i;
+        while j + 1 < v.len() && !inp.on[v[j + 1]] {
+            j += 1;
+        }
+        let (a, b) = (v[i], v[j]);
+        let (start_s, end_s) = bounds(v, inp.t, i, j);
+        let before = (i > 0).then(|| v[i - 1]);
+        let after = (j + 1 < v.len()).then(|| v[j + 1]);
+        let leave_progress_m = match before {
+            Some(h) => {
+                let f = crate::coverage::crossing(inp.dev[h], inp.dev[a], inp.tol);
+                crate::coverage::lerp(inp.progress[h], inp.progress[a], f)
+            }
+            None => None,
+        };
+        let rejoin_progress_m = after.and_then(|k| {
+            let f = crate::coverage::crossing(inp.dev[b], inp.dev[k], inp.rejoin);
+            crate::coverage::lerp(inp.progress[b], inp.progress[k], f)
+        });
+        let lo = if i > 0 { i - 1 } else { i };
+        let hi = if j + 1 < v.len() { j + 1 } else { j };
+        let area_m2 = v[lo..=hi]
+            .windows(2)
+            .map(|w| 0.5 * (inp.dev[w[0]] + inp.dev[w[1]]) * (inp.p[w[1]] - inp.p[w[0]]).norm())
+            .sum();
+        out.push(Episode {
+            first: a,
+            last: b,
+            start_s,
+            end_s,
+            max_deviation_m: v[i..=j].iter().map(|&k| inp.dev[k]).fold(0.0, f64::max),
+            area_m2,
+            leave_progress_m,
+            rejoin_progress_m,
+            skipped_m: 0.0,
+            leave_point: inp.p[before.unwrap_or(a)],
+            rejoin_point: inp.p[after.unwrap_or(b)],
+        });
+        i = j + 1;
+    }
+    out
 }
 
 /// Start and end time of the off run `valid[i..=j]` (midpoints to the neighbours).

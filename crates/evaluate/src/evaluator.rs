@@ -6,6 +6,7 @@ use serde::Serialize;
 
 use crate::EvaluateError;
 use crate::config::EvaluateConfig;
+use crate::coverage::Skip;
 use crate::episodes::Episode;
 use crate::graph::TrackGraph;
 use crate::index::SegmentIndex;
@@ -41,6 +42,8 @@ pub struct RunResult {
     pub metrics: RunMetrics,
     /// Off-track episodes, in order.
     pub episodes: Vec<Episode>,
+    /// Skipped stretches of the route, in order.
+    pub skips: Vec<Skip>,
     /// Gaps in the trace.
     pub gaps: Vec<Gap>,
     /// The registration estimate (when estimated).
@@ -61,7 +64,10 @@ pub struct Evaluator {
     index: SegmentIndex,
     route: Route,
     cfg: EvaluateConfig,
+    /// `cfg` as the accounting applies it (the start zone follows the reference point).
+    acc_cfg: EvaluateConfig,
     tolerance: f64,
+    corridor: f64,
 }
 
 impl Evaluator {
@@ -76,14 +82,31 @@ impl Evaluator {
                 value: cfg.matching.radius_m.to_string(),
             });
         }
+        let corridor = cfg.corridor(graph.width());
+        if corridor >= cfg.matching.radius_m {
+            return Err(EvaluateError::InvalidConfig {
+                name: "corridor_m",
+                expected: format!(
+                    "smaller than the match radius ({} m)",
+                    cfg.matching.radius_m
+                ),
+                value: corridor.to_string(),
+            });
+        }
         let index = SegmentIndex::new(&graph, cfg.matching.radius_m);
         let route = Route::new(&graph);
+        // The start zone is where the marker stands at the start; a reference point ahead of
+        // the marker stands that much farther along.
+        let mut acc_cfg = cfg.clone();
+        acc_cfg.course.start_zone_m += cfg.trace.reference_offset_m[0].max(0.0);
         Ok(Evaluator {
             graph,
             index,
             route,
             cfg,
+            acc_cfg,
             tolerance,
+            corridor,
         })
     }
 
@@ -107,6 +130,11 @@ impl Evaluator {
         self.tolerance
     }
 
+    /// Half-width of the following corridor, metres.
+    pub fn corridor(&self) -> f64 {
+        self.corridor
+    }
+
     /// The nearest-point index.
     pub fn index(&self) -> &SegmentIndex {
         &self.index
@@ -120,7 +148,13 @@ impl Evaluator {
         let offset = cfg.trace.reference_offset_m;
         let shifted;
         let trace = if offset != [0.0, 0.0] {
-            shifted = trace.with_reference_offset(offset);
+            let (repaired, flips) = trace.with_heading_flips_repaired(0.5);
+            if flips > 0 {
+                warnings.push(format!(
+                    "{flips} heading(s) read about 180° off (the marker's orientation flipped) turned back before placing the reference point"
+                ));
+            }
+            shifted = repaired.with_reference_offset(offset);
             &shifted
         } else {
             trace
@@ -195,7 +229,8 @@ impl Evaluator {
                 jitter_m: jitter,
             },
             self.tolerance,
-            cfg,
+            self.corridor,
+            &self.acc_cfg,
             self.route.length(),
         );
         if let Some(n) = &acc.metrics.start_note {
@@ -219,14 +254,71 @@ impl Evaluator {
                 branch: matched[k].map(|m| m.branch),
             })
             .collect();
+        let mut skips = acc.skips;
+        for sk in &mut skips {
+            if let (Some(a), Some(b)) = (matched[sk.leave_sample], matched[sk.rejoin_sample]) {
+                // From the last sample inside to the first back inside, trimmed to the
+                // skipped progress (along the route, progress grows with arc length).
+                let path = self.graph.path_between(a.branch, a.s, b.branch, b.s);
+                let head = a.progress.map_or(0.0, |p| (sk.from_m - p).max(0.0));
+                let tail = b.progress.map_or(0.0, |p| (p - sk.to_m).max(0.0));
+                sk.track = trim(&path, head, tail).iter().map(|p| [p.x, p.y]).collect();
+            }
+        }
         Ok(RunResult {
             metrics: acc.metrics,
             episodes: acc.episodes,
+            skips,
             gaps,
             registration,
             registered,
             samples,
             warnings,
         })
+    }
+}
+
+/// The polyline without its first `head` and last `tail` metres (a single point when
+/// nothing is left).
+fn trim(pts: &[Point2<f64>], head: f64, tail: f64) -> Vec<Point2<f64>> {
+    let cum = crate::graph::cumulative(pts);
+    let Some(&len) = cum.last() else {
+        return Vec::new();
+    };
+    let (a, b) = (head.min(len), (len - tail).max(head.min(len)));
+    let at = |s: f64| {
+        let i = cum.partition_point(|&c| c <= s).clamp(1, pts.len() - 1);
+        let l = cum[i] - cum[i - 1];
+        let f = if l > 0.0 { (s - cum[i - 1]) / l } else { 0.0 };
+        pts[i - 1] + (pts[i] - pts[i - 1]) * f.clamp(0.0, 1.0)
+    };
+    let mut out = vec![at(a)];
+    out.extend(
+        pts.iter()
+            .zip(&cum)
+            .filter(|(_, c)| **c > a && **c < b)
+            .map(|(p, _)| *p),
+    );
+    out.push(at(b));
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn trim_cuts_both_ends_by_arc_length() {
+        let pts = [
+            Point2::new(0.0, 0.0),
+            Point2::new(1.0, 0.0),
+            Point2::new(1.0, 1.0),
+        ];
+        let t = trim(&pts, 0.5, 0.25);
+        assert_eq!(t.len(), 3);
+        assert!((t[0] - Point2::new(0.5, 0.0)).norm() < 1e-12);
+        assert!((t[2] - Point2::new(1.0, 0.75)).norm() < 1e-12);
+        let t = trim(&pts, 1.5, 1.5);
+        assert!((t[0] - t[t.len() - 1]).norm() < 1e-12);
     }
 }

@@ -111,6 +111,23 @@ impl Branch {
         self.points[i] + (self.points[i + 1] - self.points[i]) * t
     }
 
+    /// The part of the branch from arc length `a` to `b` (reversed when `b < a`), with
+    /// both ends interpolated.
+    pub fn slice(&self, a: f64, b: f64) -> Vec<Point2<f64>> {
+        let (lo, hi) = (a.min(b), a.max(b));
+        let mut out = vec![self.point_at(lo)];
+        for (p, c) in self.points.iter().zip(&self.cum) {
+            if *c > lo && *c < hi {
+                out.push(*p);
+            }
+        }
+        out.push(self.point_at(hi));
+        if b < a {
+            out.reverse();
+        }
+        out
+    }
+
     /// Unit direction of travel at arc length `s`.
     pub fn tangent_at(&self, s: f64) -> Vector2<f64> {
         if self.points.len() < 2 {
@@ -440,6 +457,63 @@ impl TrackGraph {
             }
         }
         (lo, hi)
+    }
+
+    /// One shortest way along the track from point `s1` of branch `b1` to point `s2` of
+    /// branch `b2`, as a polyline (empty when they are not connected).
+    pub fn path_between(&self, b1: usize, s1: f64, b2: usize, s2: f64) -> Vec<Point2<f64>> {
+        let (x, y) = (&self.branches[b1], &self.branches[b2]);
+        let mut best = (f64::INFINITY, None);
+        if b1 == b2 {
+            best = ((s2 - s1).abs(), None);
+        }
+        for (n1, a1) in [(x.from, s1), (x.to, x.length() - s1)] {
+            for (n2, a2) in [(y.from, s2), (y.to, y.length() - s2)] {
+                let d = a1 + self.node_distance(n1, n2) + a2;
+                if d < best.0 {
+                    best = (d, Some((n1, n2)));
+                }
+            }
+        }
+        match best {
+            (d, _) if !d.is_finite() => Vec::new(),
+            (_, None) => x.slice(s1, s2),
+            (_, Some((n1, n2))) => {
+                let end = |b: &Branch, n: usize| if n == b.from { 0.0 } else { b.length() };
+                let mut out = x.slice(s1, end(x, n1));
+                out.extend(self.node_path(n1, n2));
+                out.extend(y.slice(end(y, n2), s2));
+                out.dedup_by(|a, b| (*a - *b).norm() < 1e-12);
+                out
+            }
+        }
+    }
+
+    /// The vertices of one shortest way between two nodes.
+    fn node_path(&self, a: usize, b: usize) -> Vec<Point2<f64>> {
+        let mut out = vec![self.nodes[a].position];
+        let mut at = a;
+        for _ in 0..self.branches.len() {
+            if at == b {
+                break;
+            }
+            let togo = self.node_distance(at, b);
+            let next = self.nodes[at].branches.iter().find_map(|&k| {
+                let br = &self.branches[k];
+                let other = if br.from == at { br.to } else { br.from };
+                let d = br.length() + self.node_distance(other, b);
+                (d <= togo + 1e-9 * (1.0 + togo) && other != at).then_some((k, other))
+            });
+            let Some((k, other)) = next else { break };
+            let br = &self.branches[k];
+            if br.from == at {
+                out.extend(br.points.iter().copied());
+            } else {
+                out.extend(br.points.iter().rev().copied());
+            }
+            at = other;
+        }
+        out
     }
 
     /// Shortest distance along the track between point `s1` of branch `b1` and point `s2`

@@ -19,6 +19,8 @@
 pub mod compare;
 /// Settings and their defaults.
 pub mod config;
+/// Covered and skipped track.
+pub mod coverage;
 /// Off-track state and episodes.
 pub mod episodes;
 /// The crate's error type.
@@ -47,6 +49,7 @@ pub mod synth;
 pub mod trace;
 
 pub use config::EvaluateConfig;
+pub use coverage::{Skip, SkipKind};
 pub use error::EvaluateError;
 pub use evaluator::{Evaluator, RunResult, SampleResult};
 pub use graph::{GraphOptions, TrackGraph};

@@ -9,14 +9,15 @@
 //! - accumulated error: `∫ deviation dt` over the run, m·s. A time integral, because the
 //!   path length of a localised trace is inflated by its jitter (by ~35% on the real e-Yantra
 //!   traces) and a path integral would mostly measure noise;
-//! - covered and skipped: the best route progress so far rises while the robot is on the
-//!   line (covered); progress gained off the line, counted when it comes back (the crossings
-//!   interpolated to the tolerance), is skipped, and so is progress gained faster than
-//!   `max_speed` (across a gap in the trace, or a jump of the match);
+//! - covered and skipped (see `coverage`): a sample covers the route point it is matched to
+//!   while it lies within the following corridor; the covered length grows with the best
+//!   progress reached in order, at most at `max_speed`. Skipped is what the best progress
+//!   gains otherwise: coming back into the corridor farther along than it left (the
+//!   crossings interpolated to the corridor's edge), faster than `max_speed` (a gap, a jump
+//!   of the match), or ending outside the corridor farther along;
 //! - start zone and finish zone: the robot stands on the start bar with its marker up to
 //!   `start_zone` along the route, and stops with it up to `finish_zone` before the finish
 //!   node; both zones count as covered for a run that starts in the zone and finishes;
-//! - a run that ends off the line skips what it gained since it left the line;
 //! - completion: covered / route length; finished: best progress within `finish_zone` of the
 //!   end; time: from the start line (progress = `start_zone`) to the finish line (progress =
 //!   length - `finish_zone`), crossed by the farthest progress of any matched sample, on or
@@ -26,7 +27,8 @@ use nalgebra::Point2;
 use serde::Serialize;
 
 use crate::config::EvaluateConfig;
-use crate::episodes::{Episode, states};
+use crate::coverage::{CoverInput, Skip, SkipKind, cover};
+use crate::episodes::{Episode, EpisodeInput, collect, states};
 use crate::matching::Matched;
 use crate::trace::Gap;
 
@@ -61,7 +63,9 @@ pub struct RunMetrics {
     pub accumulated_error_m_s: f64,
     /// Sum of the episodes' areas, m².
     pub off_track_area_m2: f64,
-    /// Route length skipped, metres (episodes + jumps).
+    /// Half-width of the following corridor used for coverage, metres.
+    pub corridor_m: f64,
+    /// Route length skipped, metres: the robot got past it without covering it.
     pub skipped_m: f64,
     /// Of which gained too fast to be driven (gaps, jumps of the match), metres.
     pub skipped_in_jumps_m: f64,
@@ -118,12 +122,14 @@ pub(crate) struct RunInput<'a> {
 pub(crate) struct RunAccount {
     pub metrics: RunMetrics,
     pub episodes: Vec<Episode>,
+    pub skips: Vec<Skip>,
     pub on: Vec<bool>,
 }
 
 pub(crate) fn account(
     inp: &RunInput,
     tol: f64,
+    corridor: f64,
     cfg: &EvaluateConfig,
     route_len: f64,
 ) -> RunAccount {
@@ -192,23 +198,74 @@ pub(crate) fn account(
     }
     let start_valid = start_note.is_none();
 
-    // Walk the steps.
-    let mut jump_skip = 0.0;
-    let mut episodes: Vec<Episode> = Vec::new();
-    let mut open: Option<Episode> = None;
+    // Off-track episodes (the tolerance) and coverage (the corridor) are separate walks:
+    // a robot may be off the line without skipping any of it.
+    let progress: Vec<Option<f64>> = (0..n).map(prog).collect();
+    let mut episodes = collect(&EpisodeInput {
+        valid: &valid,
+        on: &on,
+        t: inp.t,
+        p: inp.p,
+        dev: inp.dev,
+        progress: &progress,
+        tol,
+        rejoin: rejoin_tol,
+    });
+    let distance: Vec<f64> = (0..n)
+        .map(|k| inp.matched[k].map_or(f64::INFINITY, |m| m.distance))
+        .collect();
+    let mut skips = Vec::new();
+    if let (Some(k0), Some(p0)) = (first_on, best) {
+        let first = valid
+            .iter()
+            .position(|&k| k == k0)
+            .expect("first_on is valid");
+        let cov = cover(
+            &CoverInput {
+                valid: &valid,
+                t: inp.t,
+                progress: &progress,
+                distance: &distance,
+                corridor,
+                max_speed: c.max_speed_m_s,
+            },
+            first,
+            p0,
+        );
+        covered += cov.covered;
+        best = cov.best;
+        skips = cov.skips;
+    }
+    // Each skip belongs to the episode it happened in (the one that overlaps it most).
+    for sk in skips.iter().filter(|s| s.kind != SkipKind::Jump) {
+        let overlap = |e: &Episode| sk.rejoin_s.min(e.end_s) - sk.leave_s.max(e.start_s);
+        if let Some(e) = episodes
+            .iter_mut()
+            .filter(|e| overlap(e) >= 0.0)
+            .max_by(|a, b| overlap(a).total_cmp(&overlap(b)))
+        {
+            e.skipped_m += sk.length_m();
+        }
+    }
+    let jump_skip: f64 = skips
+        .iter()
+        .filter(|s| s.kind == SkipKind::Jump)
+        .map(Skip::length_m)
+        .fold(0.0, |a, b| a + b);
+
+    // Time on and off the line, the accumulated error, and the clock.
     let (mut on_s, mut off_s, mut acc) = (0.0, 0.0, 0.0);
     let mut t_start: Option<f64> = None;
-    let mut reach: Option<f64> = best;
-    let mut open_reach: Option<f64> = None;
+    let mut reach: Option<f64> = start_progress;
     let mut t_finish: Option<f64> = None;
     let start_line = c.start_zone_m.min(route_len);
     let finish_line = (route_len - c.finish_zone_m).max(0.0);
     if !start_valid {
         t_start = Some(inp.t[valid[0]]);
-    } else if best.is_some_and(|b| b >= start_line) {
+    } else if reach.is_some_and(|b| b >= start_line) {
         t_start = first_on.map(|k| inp.t[k]);
     }
-    if let (Some(b), Some(k)) = (best, first_on)
+    if let (Some(b), Some(k)) = (reach, first_on)
         && b >= finish_line
     {
         t_finish = Some(inp.t[k]);
@@ -216,8 +273,7 @@ pub(crate) fn account(
     for w in valid.windows(2) {
         let (i, k) = (w[0], w[1]);
         let dt = inp.t[k] - inp.t[i];
-        let (di, dk) = (inp.dev[i], inp.dev[k]);
-        acc += 0.5 * (di + dk) * dt;
+        acc += 0.5 * (inp.dev[i] + inp.dev[k]) * dt;
         match (on[i], on[k]) {
             (true, true) => on_s += dt,
             (false, false) => off_s += dt,
@@ -226,98 +282,11 @@ pub(crate) fn account(
                 off_s += dt / 2.0;
             }
         }
-        let allowed = c.max_speed_m_s * dt;
-        let mut gain_on = |target: Option<f64>, best: &mut Option<f64>, limit: f64| {
-            if let (Some(p), Some(b)) = (target, *best)
-                && p > b
-            {
-                let g = p - b;
-                covered += g.min(limit);
-                jump_skip += (g - limit).max(0.0);
-                *best = Some(p);
-            } else if best.is_none() {
-                *best = target;
-            }
-        };
-        match (on[i], on[k]) {
-            (true, true) => gain_on(prog(k), &mut best, allowed),
-            (true, false) => {
-                // Leaving: covered up to the interpolated crossing of the tolerance.
-                let f = frac(di, dk, tol);
-                let leave = lerp_opt(prog(i), prog(k), f);
-                gain_on(leave, &mut best, allowed);
-                open = Some(Episode {
-                    first: k,
-                    last: k,
-                    start_s: 0.5 * (inp.t[i] + inp.t[k]),
-                    end_s: inp.t[k],
-                    max_deviation_m: dk,
-                    area_m2: 0.0,
-                    leave_progress_m: best,
-                    rejoin_progress_m: None,
-                    skipped_m: 0.0,
-                    leave_point: inp.p[i],
-                    rejoin_point: inp.p[k],
-                });
-            }
-            (false, false) => {
-                if let Some(e) = open.as_mut() {
-                    e.last = k;
-                    e.end_s = inp.t[k];
-                    e.max_deviation_m = e.max_deviation_m.max(dk);
-                    e.rejoin_point = inp.p[k];
-                }
-            }
-            (false, true) => {
-                let f = frac(di, dk, rejoin_tol);
-                let join = lerp_opt(prog(i), prog(k), f);
-                let mut e = open.take().unwrap_or_else(|| Episode {
-                    // The run began off the line.
-                    first: valid[0],
-                    last: i,
-                    start_s: inp.t[valid[0]],
-                    end_s: inp.t[i],
-                    max_deviation_m: di,
-                    area_m2: 0.0,
-                    leave_progress_m: None,
-                    rejoin_progress_m: None,
-                    skipped_m: 0.0,
-                    leave_point: inp.p[valid[0]],
-                    rejoin_point: inp.p[i],
-                });
-                e.end_s = 0.5 * (inp.t[i] + inp.t[k]);
-                e.rejoin_point = inp.p[k];
-                e.rejoin_progress_m = join;
-                if let (Some(j), Some(b)) = (join, best) {
-                    if j > b {
-                        e.skipped_m = j - b;
-                        best = Some(j);
-                    }
-                } else if best.is_none() {
-                    best = join;
-                }
-                episodes.push(e);
-                gain_on(prog(k), &mut best, allowed);
-            }
-        }
-        if !on[i] || !on[k] {
-            let area = 0.5 * (di + dk) * (inp.p[k] - inp.p[i]).norm();
-            if let Some(e) = open.as_mut() {
-                e.area_m2 += area;
-            } else if let Some(e) = episodes.last_mut()
-                && e.last + 1 >= i
-            {
-                e.area_m2 += area;
-            }
-        }
         // The clock follows the farthest progress of any matched sample, on or off the line
         // (a robot that reaches the finish beside the line has reached it).
         let r0 = reach;
         if let Some(p) = prog(k) {
             reach = Some(reach.map_or(p, |r: f64| r.max(p)));
-            if !on[k] && open.is_some() {
-                open_reach = Some(open_reach.map_or(p, |r: f64| r.max(p)));
-            }
         }
         if let (Some(b0), Some(b1)) = (r0.or(reach), reach) {
             if t_start.is_none() && b1 >= start_line {
@@ -327,20 +296,6 @@ pub(crate) fn account(
                 t_finish = Some(crossing(b0, b1, inp.t[i], inp.t[k], finish_line));
             }
         }
-        if on[k] {
-            open_reach = None;
-        }
-    }
-    if let Some(mut e) = open.take() {
-        // The run ends off the line: what it gained since leaving is skipped.
-        e.end_s = inp.t[e.last];
-        if let (Some(r), Some(b)) = (open_reach, best)
-            && r > b
-        {
-            e.skipped_m = r - b;
-            best = Some(r);
-        }
-        episodes.push(e);
     }
     let best_final = best.unwrap_or(0.0);
     let finished = best.is_some() && best_final >= finish_line;
@@ -355,7 +310,7 @@ pub(crate) fn account(
         (true, Some(tf)) => tf - t0,
         _ => t_last - t0,
     };
-    let skipped_ep: f64 = episodes.iter().map(|e| e.skipped_m).sum();
+    let skipped_all = skips.iter().map(Skip::length_m).fold(0.0, |a, b| a + b);
     let missing_frames = inp
         .frames
         .windows(2)
@@ -376,7 +331,8 @@ pub(crate) fn account(
         brief_excursions: brief,
         accumulated_error_m_s: acc,
         off_track_area_m2: episodes.iter().map(|e| e.area_m2).sum(),
-        skipped_m: skipped_ep + jump_skip,
+        corridor_m: corridor,
+        skipped_m: skipped_all,
         skipped_in_jumps_m: jump_skip,
         route_length_m: route_len,
         covered_m: covered.min(route_len),
@@ -406,6 +362,7 @@ pub(crate) fn account(
     RunAccount {
         metrics,
         episodes,
+        skips,
         on,
     }
 }
@@ -418,21 +375,4 @@ fn crossing(b0: f64, b1: f64, t0: f64, t1: f64, line: f64) -> f64 {
         1.0
     };
     t0 + f * (t1 - t0)
-}
-
-/// Fraction along `a -> b` where a linear deviation crosses `level` (clamped to 0..1).
-fn frac(a: f64, b: f64, level: f64) -> f64 {
-    if (b - a).abs() < 1e-15 {
-        0.5
-    } else {
-        ((level - a) / (b - a)).clamp(0.0, 1.0)
-    }
-}
-
-fn lerp_opt(a: Option<f64>, b: Option<f64>, f: f64) -> Option<f64> {
-    match (a, b) {
-        (Some(a), Some(b)) => Some(a + (b - a) * f),
-        (Some(a), None) => Some(a),
-        (None, b) => b,
-    }
 }

@@ -21,6 +21,32 @@ pub struct Bump {
     pub height_m: f64,
 }
 
+/// A stretch ridden parallel to the route at a constant lateral offset (left positive),
+/// eased in and out over `ramp_m` by a half cosine (`offset · (1 - cos)/2`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ride {
+    /// Route progress where the ramp in begins, metres.
+    pub start_m: f64,
+    /// Length along the route, ramps included, metres.
+    pub length_m: f64,
+    /// Lateral offset on the plateau, metres (negative = to the right).
+    pub offset_m: f64,
+    /// Length of each ramp, metres.
+    pub ramp_m: f64,
+}
+
+impl Ride {
+    fn offset(&self, u: f64) -> f64 {
+        let (a, b) = (self.start_m, self.start_m + self.length_m);
+        if u <= a || u >= b {
+            return 0.0;
+        }
+        let r = self.ramp_m.max(1e-9);
+        let x = ((u - a).min(b - u) / r).min(1.0);
+        self.offset_m * 0.5 * (1.0 - (std::f64::consts::PI * x).cos())
+    }
+}
+
 /// How the synthetic robot drives.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SynthRun {
@@ -36,6 +62,8 @@ pub struct SynthRun {
     pub stop_at: f64,
     /// Lateral excursions.
     pub bumps: Vec<Bump>,
+    /// Stretches ridden parallel to the route.
+    pub rides: Vec<Ride>,
     /// A straight cut from one route progress to another, metres.
     pub shortcut: Option<(f64, f64)>,
     /// It starts this far along the route, metres.
@@ -51,6 +79,7 @@ impl Default for SynthRun {
             seed: 1,
             stop_at: 1.0,
             bumps: vec![],
+            rides: vec![],
             shortcut: None,
             start_m: 0.0,
         }
@@ -133,7 +162,8 @@ pub fn synth_trace(
                         .sin()
                         .powi(2)
             })
-            .sum()
+            .sum::<f64>()
+            + run.rides.iter().map(|r| r.offset(u)).sum::<f64>()
     };
     let in_cut = |u: f64| run.shortcut.is_some_and(|(a, b)| u > a && u < b);
     let mut cut_done = false;

@@ -131,6 +131,34 @@ impl Trace {
         Some(e[e.len() / 2] / 0.6745 / 1.5f64.sqrt())
     }
 
+    /// The headings with their half-turn flips undone: a square marker's orientation is
+    /// sometimes read 180° off for a frame, and a point placed by the heading would jump
+    /// twice its offset. A heading more than 90° from the previous (repaired) one within
+    /// `max_dt` seconds is turned by 180°; where most headings had to be turned, the first
+    /// one was the flipped one, and all are turned back. Returns the count repaired.
+    pub fn with_heading_flips_repaired(&self, max_dt: f64) -> (Trace, usize) {
+        use std::f64::consts::{PI, TAU};
+        let wrap = |a: f64| (a + PI).rem_euclid(TAU) - PI;
+        let mut out = self.samples.clone();
+        let mut flipped = vec![false; out.len()];
+        for k in 1..out.len() {
+            let prev = out[k - 1];
+            if out[k].t - prev.t <= max_dt && wrap(out[k].heading - prev.heading).abs() > PI / 2.0 {
+                out[k].heading = wrap(out[k].heading + PI);
+                flipped[k] = true;
+            }
+        }
+        let mut n = flipped.iter().filter(|f| **f).count();
+        if 2 * n > out.len() {
+            for (s, f) in out.iter_mut().zip(&mut flipped) {
+                s.heading = wrap(s.heading + PI);
+                *f = !*f;
+            }
+            n = out.len() - n;
+        }
+        (Trace { samples: out }, n)
+    }
+
     /// The trace of a point fixed on the robot, `offset` = (forward, left) metres from the
     /// localised point, turned by each sample's heading.
     pub fn with_reference_offset(&self, offset: [f64; 2]) -> Trace {
@@ -276,6 +304,33 @@ mod tests {
             p: Point2::new(x, 0.0),
             heading: 0.0,
         }
+    }
+
+    #[test]
+    fn half_turn_heading_flips_are_undone() {
+        use std::f64::consts::PI;
+        let mut v: Vec<Sample> = (0..20).map(|k| s(k, k as f64 * 0.005)).collect();
+        for x in &mut v {
+            x.heading = 0.1;
+        }
+        v[5].heading = 0.1 + PI;
+        v[6].heading = 0.1 - PI + 0.05;
+        let (r, n) = Trace::new(v.clone())
+            .unwrap()
+            .with_heading_flips_repaired(0.5);
+        assert_eq!(n, 2);
+        assert!(
+            r.samples().iter().all(|x| (x.heading - 0.1).abs() < 0.06),
+            "{r:?}"
+        );
+        // The first heading is the flipped one: everything else is turned onto it, then all
+        // back (the majority wins).
+        v[5].heading = 0.1;
+        v[6].heading = 0.1;
+        v[0].heading = 0.1 + PI;
+        let (r, n) = Trace::new(v).unwrap().with_heading_flips_repaired(0.5);
+        assert_eq!(n, 1);
+        assert!(r.samples().iter().all(|x| (x.heading - 0.1).abs() < 1e-9));
     }
 
     #[test]

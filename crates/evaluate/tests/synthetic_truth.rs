@@ -1,7 +1,7 @@
 //! Synthetic truth: runs made from the built-in arena's route with known perturbations give
 //! the known answers (skip and completion within 1 %, deviation within 0.5 mm).
 
-use tagtrail_evaluate::synth::{Bump, SynthRun, synth_trace};
+use tagtrail_evaluate::synth::{Bump, Ride, SynthRun, route_polyline, synth_trace};
 use tagtrail_evaluate::{
     EvaluateConfig, Evaluator, GraphOptions, RankRule, RunResult, Similarity, TrackGraph, rank,
 };
@@ -95,12 +95,17 @@ fn a_known_excursion_is_measured() {
     let m = &r.metrics;
     close("max deviation", m.max_deviation_m, h, 0.0005);
     assert_eq!(m.episodes, 1, "{:?}", r.episodes);
-    // Off the line where h·sin²(πw) > tol; back on below tol - hysteresis.
+    // Off the line where h·sin²(πw) > tol, back on below tol - hysteresis; the track is
+    // skipped where the bump is outside the following corridor: h·sin²(πw) > corridor.
     let tol = ev.tolerance();
     let w1 = (tol / h).sqrt().asin() / std::f64::consts::PI;
     let w2 = ((tol - cfg.hysteresis_m) / h).sqrt().asin() / std::f64::consts::PI;
-    let skip = len * (1.0 - w1 - w2);
+    let wc = (ev.corridor() / h).sqrt().asin() / std::f64::consts::PI;
+    let skip = len * (1.0 - 2.0 * wc);
+    close("corridor", ev.corridor(), 0.04, 1e-12);
     close("skipped", m.skipped_m, skip, 0.01 * skip);
+    assert_eq!(r.skips.len(), 1, "{:?}", r.skips);
+    close("skip from", r.skips[0].from_m, start + len * wc, 0.002);
     let e = &r.episodes[0];
     close("episode skip", e.skipped_m, skip, 0.01 * skip);
     close("episode max", e.max_deviation_m, h, 0.0005);
@@ -149,11 +154,9 @@ fn a_known_excursion_is_measured() {
 
 #[test]
 fn a_known_shortcut_is_skipped_length() {
-    let cfg = EvaluateConfig::default();
-    let ev = evaluator(cfg.clone());
+    let ev = evaluator(EvaluateConfig::default());
     // The route turns down at grid node 7 (an L corner): cut it with a chord from d before
-    // to d after. Off the line while the chord is farther than tol from both legs, so the
-    // leave is at progress c - d + tol and the rejoin at c + d - (tol - hysteresis).
+    // to d after: the robot truly leaves the line and rejoins it farther along.
     let c = progress_of(&ev, 7);
     let d = 0.2;
     let r = run(
@@ -163,11 +166,18 @@ fn a_known_shortcut_is_skipped_length() {
             ..Default::default()
         },
     );
-    let tol = ev.tolerance();
-    let skip = 2.0 * d - 2.0 * tol + cfg.hysteresis_m;
+    // Skipped where the chord is outside the corridor around both legs (it leaves leg 1
+    // at corridor·1 from it, 45°: progress c - d + corridor; symmetric on leg 2).
+    let skip = 2.0 * d - 2.0 * ev.corridor();
     let m = &r.metrics;
     assert_eq!(m.episodes, 1, "{:?}", r.episodes);
     close("skipped", m.skipped_m, skip, 0.01 * skip);
+    close("episode skip", r.episodes[0].skipped_m, skip, 0.01 * skip);
+    assert!(
+        r.skips[0].track.len() >= 3,
+        "the skipped track goes round the corner: {:?}",
+        r.skips[0].track
+    );
     // Every sample on the chord is min(distance to either leg) from the line; node 7 is at
     // (0.30, 1.55), the legs run along y = 1.55 and x = 0.30.
     let errors: Vec<f64> = r
@@ -191,6 +201,76 @@ fn a_known_shortcut_is_skipped_length() {
         0.01,
     );
     assert!(m.finished);
+}
+
+/// +1 where the route turns left at progress `u`, -1 where it turns right.
+fn turn_sign(ev: &Evaluator, u: f64) -> f64 {
+    let pts = route_polyline(ev.graph(), ev.route());
+    let at = |s: f64| {
+        let mut acc = 0.0;
+        for w in pts.windows(2) {
+            let l = (w[1] - w[0]).norm();
+            if acc + l >= s {
+                return w[0] + (w[1] - w[0]) * ((s - acc) / l);
+            }
+            acc += l;
+        }
+        *pts.last().unwrap()
+    };
+    let (a, b, c) = (at(u - 0.02), at(u), at(u + 0.02));
+    let (v, w) = (b - a, c - b);
+    (v.x * w.y - v.y * w.x).signum()
+}
+
+#[test]
+fn riding_parallel_inside_a_curve_is_off_track_but_skips_nothing() {
+    let cfg = EvaluateConfig::default();
+    let ev = evaluator(cfg.clone());
+    // The marker rides 3 cm inside the first quarter turn (progress 0.90..1.37, R 30 cm)
+    // and inside the loop (1.77..2.24, R 15 cm), eased in and out over 8 cm.
+    let rides: Vec<Ride> = [(0.80, 0.70), (1.69, 0.63)]
+        .iter()
+        .map(|&(start_m, length_m)| Ride {
+            start_m,
+            length_m,
+            offset_m: 0.03 * turn_sign(&ev, start_m + length_m / 2.0),
+            ramp_m: 0.08,
+        })
+        .collect();
+    assert!(rides.iter().all(|r| r.offset_m.abs() == 0.03));
+    let synth = SynthRun {
+        rides: rides.clone(),
+        ..Default::default()
+    };
+    let r = run(&ev, &synth);
+    let m = &r.metrics;
+    close("max deviation", m.max_deviation_m, 0.03, 0.0005);
+    assert!(m.episodes >= 2 && m.off_track_s > 5.0, "{m:?}");
+    close("skipped", m.skipped_m, 0.0, 1e-6);
+    close("completion", m.completion, 1.0, 1e-6);
+    assert!(m.finished && r.skips.is_empty(), "{:?}", r.skips);
+    // The corridor decides: narrowed to 2.5 cm, the first ride's plateau (offset above
+    // 2.5 cm where (1 - cos πx)/2 > 5/6 on the ramps) is skipped. (Only the first: beside
+    // the loop's junction a point 3 cm off the stem is within 2.5 cm of the other half.)
+    let narrow = evaluator(EvaluateConfig {
+        corridor_m: Some(0.025),
+        ..cfg
+    });
+    let one = SynthRun {
+        rides: rides[..1].to_vec(),
+        ..Default::default()
+    };
+    let r = run(&narrow, &one);
+    let x = (-2.0f64 / 3.0).acos() / std::f64::consts::PI;
+    let want = rides[0].length_m - 2.0 * rides[0].ramp_m * x;
+    close(
+        "skipped, corridor 2.5 cm",
+        r.metrics.skipped_m,
+        want,
+        0.01 * want,
+    );
+    assert_eq!(r.skips.len(), 1, "{:?}", r.skips);
+    assert_eq!(r.skips[0].kind, tagtrail_evaluate::SkipKind::Shortcut);
 }
 
 #[test]

@@ -4,7 +4,7 @@
 
 use std::fmt::Write;
 
-use tagtrail_evaluate::RunResult;
+use tagtrail_evaluate::{RunResult, SkipKind};
 
 use crate::model::{RunEntry, Summary};
 use crate::svg::{esc, n};
@@ -151,7 +151,15 @@ fn run_section(h: &mut String, summary: &Summary, e: &RunEntry, r: &RunResult, p
         ),
         ("completion", format!("{}%", n(m.completion * 100.0))),
         ("best progress", format!("{}%", n(m.max_progress * 100.0))),
-        ("skipped", format!("{:.1} cm", m.skipped_m * 100.0)),
+        (
+            "skipped",
+            format!(
+                "{:.1} cm in {} stretch(es) (corridor ±{:.1} cm)",
+                m.skipped_m * 100.0,
+                r.skips.iter().filter(|s| s.length_m() >= 0.005).count(),
+                m.corridor_m * 100.0
+            ),
+        ),
         ("time", format!("{:.2} s", m.time_s)),
         (
             "accumulated error",
@@ -288,6 +296,30 @@ fn run_section(h: &mut String, summary: &Summary, e: &RunEntry, r: &RunResult, p
         }
         h.push_str("</table></div>");
     }
+    if !r.skips.is_empty() {
+        h.push_str("<h3>Skipped track</h3><div class=\"scroll\"><table><tr><th>#</th><th class=\"l\">how</th><th>from progress cm</th><th>to progress cm</th><th>length cm</th><th>left s</th><th>back s</th><th class=\"l\">where (x, y) cm</th></tr>");
+        for (k, sk) in r.skips.iter().enumerate() {
+            let how = match sk.kind {
+                SkipKind::Shortcut => "left the corridor, back farther along",
+                SkipKind::Jump => "faster than the robot can drive",
+                SkipKind::EndedOutside => "ended outside the corridor",
+            };
+            let mid = sk.track.get(sk.track.len() / 2).map_or("—".into(), |p| {
+                format!("({:.0}, {:.0})", p[0] * 100.0, p[1] * 100.0)
+            });
+            let _ = write!(
+                h,
+                "<tr><td>{}</td><td class=\"l\">{how}</td><td>{:.1}</td><td>{:.1}</td><td>{:.1}</td><td>{:.2}</td><td>{:.2}</td><td class=\"l\">{mid}</td></tr>",
+                k + 1,
+                sk.from_m * 100.0,
+                sk.to_m * 100.0,
+                sk.length_m() * 100.0,
+                sk.leave_s,
+                sk.rejoin_s,
+            );
+        }
+        h.push_str("</table></div>");
+    }
 }
 
 fn definitions(h: &mut String) {
@@ -295,8 +327,8 @@ fn definitions(h: &mut String) {
 <dt>deviation</dt><dd>distance from a sample to the nearest point of the line's centre; statistics over all samples except localisation glitches.</dd>
 <dt>on / off track</dt><dd>on the line while the deviation is at most the tolerance (half the line width plus the localisation uncertainty); back on only below the tolerance minus a small hysteresis; excursions shorter than the minimum episode count as on track ("brief").</dd>
 <dt>progress, route</dt><dd>the route runs from the start node to the finish node by the shortest way along the track; progress is how far along it the matched point is (map matching by a hidden Markov model over candidate points on every branch, decoded by Viterbi).</dd>
-<dt>skipped</dt><dd>route progress gained while off the line — the track between where the robot left it and where it came back, measured along the graph — plus progress gained faster than the maximum speed (gaps in the trace, jumps).</dd>
-<dt>completion</dt><dd>route covered on the line, as a fraction of the route (start and finish zones included for a run that starts and finishes in them); <b>finished</b>: the run reached the finish zone.</dd>
+<dt>skipped</dt><dd>track the robot got past without covering it. A sample covers the route point it is matched to while it is within the following corridor (a few line widths: a marker riding 2–3 cm inside a curve still follows the line). Track is skipped where the run leaves the corridor and comes back farther along (a cut corner, a shortcut across a branch: measured along the graph), where progress grows faster than the maximum speed (gaps, jumps), or where the run ends outside the corridor farther along. Drawn in purple on the map. Being off track is not skipping.</dd>
+<dt>completion</dt><dd>route covered in order within the corridor, as a fraction of the route (start and finish zones included for a run that starts and finishes in them); <b>finished</b>: the run reached the finish zone.</dd>
 <dt>accumulated error</dt><dd>∫ deviation dt over the run, in cm·s (a time integral: the length of a localised path is inflated by its jitter).</dd>
 <dt>time</dt><dd>from the start line (the end of the start zone) to the finish line (the start of the finish zone); to the last sample for a run that did not finish.</dd>
 <dt>ranking</dt><dd>finished runs with a valid start first, then finished runs with an invalid start, then unfinished runs by completion; within a group by the rule (lexicographic keys or a weighted sum, no division); runs equal at the shown resolution share a rank and are marked tie.</dd>

@@ -61,12 +61,26 @@ pub fn run_json(e: &RunEntry) -> Value {
             })
         })
         .collect();
+    let skips: Vec<Value> = res
+        .skips
+        .iter()
+        .map(|sk| {
+            json!({
+                "kind": sk.kind,
+                "from_progress_cm": cm(sk.from_m),
+                "to_progress_cm": cm(sk.to_m),
+                "length_cm": cm(sk.length_m()),
+                "leave_s": r(sk.leave_s, 3),
+                "rejoin_s": r(sk.rejoin_s, 3),
+            })
+        })
+        .collect();
     let gaps: Vec<Value> = res
         .gaps
         .iter()
         .map(|g| json!({"start_s": r(g.start_s, 3), "end_s": r(g.end_s, 3), "missing_frames": g.missing_frames}))
         .collect();
-    json!({
+    let mut doc = json!({
         "file": e.file,
         "rank": e.ranked.as_ref().map(|k| k.rank),
         "tied": e.ranked.as_ref().is_some_and(|k| k.tied),
@@ -107,7 +121,11 @@ pub fn run_json(e: &RunEntry) -> Value {
         "off_track": episodes,
         "trace_gaps": gaps,
         "warnings": e.warnings(),
-    })
+    });
+    // Added after: one json! of everything exceeds the macro's recursion limit.
+    doc["corridor_cm"] = json!(cm(m.corridor_m));
+    doc["skips"] = Value::Array(skips);
+    doc
 }
 
 /// The whole JSON document.

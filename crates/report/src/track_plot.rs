@@ -1,5 +1,6 @@
 //! The map of a run: the track (to scale, line width included), the trace coloured by its
-//! deviation, the off-track episodes numbered and outlined, start and finish, a colour bar.
+//! deviation, the off-track episodes numbered and outlined, the skipped track, start and
+//! finish, a colour bar.
 
 use tagtrail_evaluate::{RunResult, TrackGraph};
 
@@ -122,11 +123,7 @@ pub fn track_plot(graph: &TrackGraph, run: &RunResult, title: &str, size: f64) -
                     "none",
                     r##"stroke="#b2182b" stroke-width="1.3""##,
                 );
-                let label = if e.skipped_m >= 0.05 {
-                    format!("{}: skip {:.0} cm", e_no + 1, e.skipped_m * 100.0)
-                } else {
-                    format!("{}", e_no + 1)
-                };
+                let label = format!("{}", e_no + 1);
                 // Labels near the right edge go to the left of their mark.
                 let (lx, anchor) = if x > left + plot_w - 110.0 {
                     (x - 8.0, "end")
@@ -140,6 +137,34 @@ pub fn track_plot(graph: &TrackGraph, run: &RunResult, title: &str, size: f64) -
                     crate::svg::esc(&label)
                 ));
             }
+        }
+    }
+    // Skipped track: the stretch of line the robot got past without covering it, drawn
+    // over the line and labelled at its middle.
+    for sk in &run.skips {
+        if sk.track.len() < 2 {
+            continue;
+        }
+        let pts: Vec<(f64, f64)> = sk.track.iter().map(|p| px(p[0], p[1])).collect();
+        svg.polyline(
+            &pts,
+            "#7b3294",
+            (lw * 0.7).max(3.0),
+            r#"stroke-opacity="0.75""#,
+        );
+        if sk.length_m() >= 0.02 {
+            let (x, y) = pts[pts.len() / 2];
+            let (lx, anchor) = if x > left + plot_w - 110.0 {
+                (x - 9.0, "end")
+            } else {
+                (x + 9.0, "start")
+            };
+            svg.raw(&format!(
+                r##"<text x="{}" y="{}" font-size="10" font-weight="bold" text-anchor="{anchor}" fill="#7b3294" stroke="#ffffff" stroke-width="3" paint-order="stroke">skipped {:.0} cm</text>"##,
+                n(lx),
+                n(y + 12.0),
+                sk.length_m() * 100.0
+            ));
         }
     }
     // Start and finish.
@@ -195,5 +220,23 @@ pub fn track_plot(graph: &TrackGraph, run: &RunResult, title: &str, size: f64) -
     }
     svg.text(bx, by - 16.0, 10.0, "start", "#333", "deviation");
     svg.text(bx, by - 5.0, 10.0, "start", "#333", "(cm)");
+    // Legend of the overlays.
+    let ly = by + bh + 24.0;
+    svg.line(
+        (bx, ly),
+        (bx + 16.0, ly),
+        "#7b3294",
+        4.0,
+        r#"stroke-opacity="0.75""#,
+    );
+    svg.text(bx + 20.0, ly + 3.5, 10.0, "start", "#333", "skipped");
+    svg.line(
+        (bx, ly + 16.0),
+        (bx + 16.0, ly + 16.0),
+        "#b2182b",
+        5.0,
+        r#"stroke-opacity="0.28""#,
+    );
+    svg.text(bx + 20.0, ly + 19.5, 10.0, "start", "#333", "off track");
     svg.finish()
 }

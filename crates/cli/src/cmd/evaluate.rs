@@ -57,6 +57,12 @@ pub struct JudgeArgs {
     /// Localisation uncertainty added to the half-width for the default tolerance, cm.
     #[arg(long, default_value_t = 1.0, value_name = "CM")]
     pub localization_cm: f64,
+    /// Half-width of the following corridor, cm: track counts as covered where a sample
+    /// projects onto it from at most this far, and is skipped only where the run leaves the
+    /// corridor and comes back farther along (default: two line widths, at least the
+    /// tolerance).
+    #[arg(long, value_name = "CM")]
+    pub corridor_cm: Option<f64>,
     /// Excursions shorter than this are not episodes, s.
     #[arg(long, default_value_t = 0.2, value_name = "S")]
     pub min_episode_s: f64,
@@ -209,6 +215,7 @@ fn config(a: &JudgeArgs) -> Result<EvaluateConfig> {
     let mut c = EvaluateConfig {
         tolerance_m: a.tolerance_cm.map(|t| t / 100.0),
         localization_m: a.localization_cm / 100.0,
+        corridor_m: a.corridor_cm.map(|c| c / 100.0),
         min_episode_s: a.min_episode_s,
         ..Default::default()
     };
@@ -332,9 +339,10 @@ pub fn judge(a: &JudgeArgs) -> Result<Judged> {
 /// The ranking as a table for the terminal.
 pub fn table(j: &Judged) -> String {
     let mut s = format!(
-        "route {:.1} cm, tolerance {:.2} cm\n{:>4}  {:<28} {:>8} {:>6} {:>9} {:>9} {:>9} {:>8} {:>7} {:>7} {:>7} {:>4}\n",
+        "route {:.1} cm, tolerance {:.2} cm, corridor {:.1} cm\n{:>4}  {:<28} {:>8} {:>6} {:>9} {:>9} {:>9} {:>8} {:>7} {:>7} {:>7} {:>4}\n",
         j.evaluator.route().length() * 100.0,
         j.evaluator.tolerance() * 100.0,
+        j.evaluator.corridor() * 100.0,
         "rank",
         "run",
         "finished",
