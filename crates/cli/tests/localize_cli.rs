@@ -339,3 +339,45 @@ fn track_calibrates_from_a_pan_then_localizes() {
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("--calibration-video"), "{err}");
 }
+
+#[test]
+fn localize_reads_an_image_folder() {
+    let dir = fresh_dir("localize_cli", "images");
+    let spec = dir.join("seq.toml");
+    std::fs::write(&spec, tripod_toml().replace("frames = 12", "frames = 3")).unwrap();
+    let frames = dir.join("frames");
+    let out = tagtrail(&[
+        "render",
+        "sequence",
+        s(&spec),
+        "-o",
+        s(&frames),
+        "--jsonl",
+        "--parallel",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    // The truth file sits in the folder; only images are frames.
+    let cam = dir.join("camera.yml");
+    std::fs::write(&cam, CAMERA_YML).unwrap();
+    let trace = dir.join("trace.csv");
+    let out = tagtrail(&[
+        "localize",
+        "--arena",
+        "builtin",
+        "--camera",
+        s(&cam),
+        "--images",
+        s(&frames),
+        "--fps",
+        "10",
+        "-o",
+        s(&trace),
+        "--quiet",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let (rows, pos, _) = max_errors(&trace, &truth(&frames.join("truth.jsonl")));
+    assert_eq!(rows, 3);
+    assert!(pos < 0.0003, "{pos}");
+    let t = read_trace(&trace, LengthUnit::Cm).unwrap();
+    assert!((t.rows[2].t - 0.2).abs() < 1e-9);
+}
