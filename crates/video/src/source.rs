@@ -130,14 +130,25 @@ fn fall_back_to_ffmpeg(
     options: &SourceOptions,
     native: VideoError,
 ) -> Result<Box<dyn FrameSource>, VideoError> {
-    if !cfg!(feature = "ffmpeg")
-        || !matches!(
-            native,
-            VideoError::UnsupportedCodec { .. }
-                | VideoError::NotMp4 { .. }
-                | VideoError::Corrupt { .. }
-        )
-    {
+    if !cfg!(feature = "ffmpeg") {
+        // Say how another container could be read.
+        return Err(match native {
+            VideoError::NotMp4 { path, reason } => VideoError::NotMp4 {
+                path,
+                reason: format!(
+                    "{reason} (other containers such as MKV need the ffmpeg feature: \
+                     build with --features ffmpeg)"
+                ),
+            },
+            other => other,
+        });
+    }
+    if !matches!(
+        native,
+        VideoError::UnsupportedCodec { .. }
+            | VideoError::NotMp4 { .. }
+            | VideoError::Corrupt { .. }
+    ) {
         return Err(native);
     }
     match open_ffmpeg(path, options) {

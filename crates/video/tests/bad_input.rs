@@ -195,3 +195,22 @@ fn sample_damage_never_panics() {
     }
     eprintln!("sample damage: {errors} of 200 damaged files ended with an error");
 }
+
+/// Without the ffmpeg feature, a file in another container names the feature that reads it.
+#[cfg(not(feature = "ffmpeg"))]
+#[test]
+fn other_containers_name_the_ffmpeg_feature() {
+    let dir = tempfile::tempdir().unwrap();
+    let mkv = dir.path().join("clip.mkv");
+    // The EBML magic that starts every Matroska/WebM file, then filler.
+    let mut bytes = vec![0x1a, 0x45, 0xdf, 0xa3];
+    bytes.extend_from_slice(&[0u8; 60]);
+    std::fs::write(&mkv, &bytes).unwrap();
+    let err = tagtrail_video::open_source(&mkv, 30.0).err().unwrap();
+    assert!(matches!(err, VideoError::NotMp4 { .. }), "{err:?}");
+    let message = err.to_string();
+    assert!(
+        message.contains("clip.mkv") && message.contains("--features ffmpeg"),
+        "{message}"
+    );
+}
