@@ -7,6 +7,7 @@
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::{Translation3, UnitQuaternion, Vector3};
 use tagtrail_detect::{DetectConfig, Detector};
+use tagtrail_detect::{Tracker, TrackerConfig};
 use tagtrail_geometry::pose::look_at;
 use tagtrail_geometry::{CameraModel, Distortion, Pose, Rng};
 use tagtrail_image::GrayImage;
@@ -107,6 +108,14 @@ fn bench(c: &mut Criterion) {
         group.bench_function(name, |b| {
             b.iter(|| detector.detect(std::hint::black_box(&img)))
         });
+        if name == "1080p_clean" {
+            // Video mode on a still scene: windows around the markers, the whole frame every
+            // 10th frame (the default), amortised.
+            let mut tracker = Tracker::new(detector.clone(), TrackerConfig::default());
+            group.bench_function("1080p_clean_tracked", |b| {
+                b.iter(|| tracker.detect(std::hint::black_box(&img)))
+            });
+        }
     }
     group.finish();
 }

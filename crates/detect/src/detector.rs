@@ -93,13 +93,20 @@ impl Detector {
 
     /// Detects markers and reports rejected candidates and stage counts.
     pub fn detect_report(&self, img: &GrayImage) -> DetectionReport {
+        let factor = self.config.downscale_for(img.width(), img.height());
+        self.detect_at_scale(img, factor)
+    }
+
+    /// As [`Detector::detect_report`] with the segmentation downscale `factor` given: a
+    /// region cut from a larger frame is segmented as the whole frame would be.
+    pub(crate) fn detect_at_scale(&self, img: &GrayImage, factor: usize) -> DetectionReport {
         let mut report = DetectionReport::default();
         let cfg = &self.config;
         if img.width() < 8 || img.height() < 8 {
             return report;
         }
         // 1. The image to segment: full resolution or downscaled (corners are mapped back).
-        let factor = cfg.downscale_for(img.width(), img.height());
+        let factor = factor.clamp(1, (img.width().min(img.height()) / 8).max(1));
         let small;
         let seg_img = if factor > 1 {
             small = downscale(img, factor);

@@ -25,8 +25,10 @@ pub mod refine;
 pub mod segment;
 /// Adaptive thresholding.
 pub mod threshold;
+pub mod tracker;
 pub mod verify;
 
 pub use config::DetectConfig;
 pub use detector::{Detection, DetectionReport, Detector, Rejected};
 pub use error::DetectError;
+pub use tracker::{TrackedFrame, Tracker, TrackerConfig};
