@@ -239,6 +239,17 @@ fn bad_inputs_are_reported_per_file_and_the_others_ranked() {
         .collect();
     std::fs::write(d.join("metres.csv"), metres.join("\n")).unwrap();
     std::fs::write(d.join("empty.csv"), "").unwrap();
+    // Every position NaN, and a single row.
+    let all_nan: Vec<String> = lines
+        .iter()
+        .take(50)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            format!("{},{},NaN,nan,{}", f[0], f[1], f[4])
+        })
+        .collect();
+    std::fs::write(d.join("allnan.csv"), all_nan.join("\n")).unwrap();
+    std::fs::write(d.join("one.csv"), lines[0]).unwrap();
     std::fs::write(d.join("garbage.csv"), "0,0,1,1,0\n1,0,one,1,0.04\n").unwrap();
     let json = d.join("m.json");
     let names = [
@@ -247,6 +258,8 @@ fn bad_inputs_are_reported_per_file_and_the_others_ranked() {
         "unsorted.csv",
         "metres.csv",
         "empty.csv",
+        "allnan.csv",
+        "one.csv",
         "garbage.csv",
         "missing.csv",
     ];
@@ -267,6 +280,8 @@ fn bad_inputs_are_reported_per_file_and_the_others_ranked() {
         ("unsorted.csv", "repeated frame"),
         ("metres.csv", "looks like metres"),
         ("empty.csv", "no samples"),
+        ("allnan.csv", "no samples"),
+        ("one.csv", "at least 2"),
         ("garbage.csv", "line 2"),
         ("missing.csv", "No such file"),
     ] {
@@ -280,7 +295,14 @@ fn bad_inputs_are_reported_per_file_and_the_others_ranked() {
         let r = by_file(&doc, name);
         assert!(r["rank"].is_number() && r["finished"] == true, "{r}");
     }
-    for name in ["metres.csv", "empty.csv", "garbage.csv", "missing.csv"] {
+    for name in [
+        "metres.csv",
+        "empty.csv",
+        "allnan.csv",
+        "one.csv",
+        "garbage.csv",
+        "missing.csv",
+    ] {
         let r = by_file(&doc, name);
         assert!(r["rank"].is_null() && r["error"].is_string(), "{r}");
     }

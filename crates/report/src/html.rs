@@ -46,7 +46,7 @@ pub fn report_html(summary: &Summary, runs: &[RunEntry], plots_max: usize) -> St
     );
     let _ = write!(
         h,
-        "<h1>{}</h1><div class=\"sub\">Ideal path <b>{}</b>: {} nodes, {} branches, route {} cm, line {} cm wide; on-track tolerance {} cm; ranking rule <b>{}</b>; registration {}. Made by {}.</div>",
+        "<h1>{}</h1><div class=\"sub\">Ideal path <b>{}</b>: {} nodes, {} branches, route {} cm, line {} cm wide; on-track tolerance {} cm; following corridor ±{} cm (track outside it is skipped); ranking rule <b>{}</b>; registration {}. Made by {}.</div>",
         esc(&summary.title),
         esc(&summary.ideal),
         summary.graph.nodes().len(),
@@ -54,6 +54,7 @@ pub fn report_html(summary: &Summary, runs: &[RunEntry], plots_max: usize) -> St
         n(summary.route_length_m * 100.0),
         n(summary.graph.width() * 100.0),
         n(summary.tolerance_m * 100.0),
+        n(summary.corridor_m * 100.0),
         esc(&summary.rule),
         if summary.registration_applied {
             "applied to every trace"

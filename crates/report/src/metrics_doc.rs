@@ -135,6 +135,7 @@ pub fn metrics_json(summary: &Summary, runs: &[RunEntry]) -> String {
         "ideal": summary.ideal,
         "route_length_cm": cm(summary.route_length_m),
         "tolerance_cm": cm(summary.tolerance_m),
+        "corridor_cm": cm(summary.corridor_m),
         "rank_rule": summary.rule,
         "registration_applied": summary.registration_applied,
         "track": {

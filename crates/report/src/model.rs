@@ -15,6 +15,8 @@ pub struct Summary<'a> {
     pub route_length_m: f64,
     /// On-track tolerance, metres.
     pub tolerance_m: f64,
+    /// Half-width of the following corridor (covered and skipped track), metres.
+    pub corridor_m: f64,
     /// The ranking rule, as written on the command line.
     pub rule: String,
     /// Whether traces were registered onto the line before judging.

@@ -37,6 +37,7 @@ fn page_json_csv_and_png() {
         graph: ev.graph(),
         route_length_m: ev.route().length(),
         tolerance_m: ev.tolerance(),
+        corridor_m: ev.corridor(),
         rule: RankRule::default().to_string(),
         registration_applied: false,
         generator: "test".into(),

@@ -152,6 +152,7 @@ impl Judged {
             graph: self.evaluator.graph(),
             route_length_m: self.evaluator.route().length(),
             tolerance_m: self.evaluator.tolerance(),
+            corridor_m: self.evaluator.corridor(),
             rule: a.rank_rule.to_string(),
             registration_applied: a.register,
             generator: format!("tagtrail {}", env!("CARGO_PKG_VERSION")),
