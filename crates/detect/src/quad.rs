@@ -101,15 +101,80 @@ fn extreme_quad(c: &[Point2<f64>], tol: f64) -> Option<Vec<usize>> {
     let k = farthest_on(&mut (i1 + 1..n).chain(0..i0))?;
     let mut idx = vec![i0, j, i1, k];
     idx.sort_unstable();
-    // Every point within `tol` of the nearest side.
-    let q: Vec<Point2<f64>> = idx.iter().map(|&i| c[i]).collect();
-    let ok = c.iter().all(|p| {
+    let q = [c[idx[0]], c[idx[1]], c[idx[2]], c[idx[3]]];
+    near_quad(c, &q, tol).then_some(idx)
+}
+
+/// A polygon of more than four vertices reduced to a quad: vertices where it hardly turns
+/// are dropped, then the shortest side is replaced by the meeting point of its neighbours.
+fn sides_quad(mut p: Vec<Point2<f64>>) -> Option<[Point2<f64>; 4]> {
+    // Nearly straight through a vertex (a notch in a side): drop it.
+    let straight = 20f64.to_radians().cos();
+    let mut i = 0;
+    while p.len() > 4 && i < p.len() {
+        let n = p.len();
+        let (a, b, c) = (p[(i + n - 1) % n], p[i], p[(i + 1) % n]);
+        let (u, v) = (b - a, c - b);
+        if u.dot(&v) > straight * u.norm() * v.norm() {
+            p.remove(i);
+        } else {
+            i += 1;
+        }
+    }
+    while p.len() > 4 {
+        let n = p.len();
+        let k = (0..n)
+            .min_by(|&a, &b| {
+                (p[(a + 1) % n] - p[a])
+                    .norm()
+                    .total_cmp(&(p[(b + 1) % n] - p[b]).norm())
+            })
+            .expect("a side");
+        // Side k runs p[k] → p[k+1]; its neighbours run p[k-1] → p[k] and p[k+1] → p[k+2].
+        let x = intersect(p[(k + n - 1) % n], p[k], p[(k + 1) % n], p[(k + 2) % n])?;
+        let short = (p[(k + 1) % n] - p[k]).norm();
+        if (x - p[k]).norm() > 3.0 * short.max(2.0) {
+            return None;
+        }
+        p[k] = x;
+        p.remove((k + 1) % n);
+    }
+    (p.len() == 4).then(|| [p[0], p[1], p[2], p[3]])
+}
+
+/// Opposite sides within a factor 2 of each other: a printed square seen by a camera of
+/// ordinary field of view (the rendered suite's most foreshortened marker has 0.53). Only
+/// the rebuilt quads are held to it: extending sides can make a trapezoid of any blob.
+fn opposite_sides_alike(q: &[Point2<f64>; 4]) -> bool {
+    let l: Vec<f64> = (0..4).map(|i| (q[(i + 1) % 4] - q[i]).norm()).collect();
+    let alike = |a: f64, b: f64| a.min(b) >= 0.5 * a.max(b);
+    alike(l[0], l[2]) && alike(l[1], l[3])
+}
+
+/// Where the line through `a, b` meets the line through `c, d`.
+fn intersect(
+    a: Point2<f64>,
+    b: Point2<f64>,
+    c: Point2<f64>,
+    d: Point2<f64>,
+) -> Option<Point2<f64>> {
+    let (r, s) = (b - a, d - c);
+    let den = r.x * s.y - r.y * s.x;
+    if den.abs() < 1e-9 * r.norm() * s.norm() {
+        return None;
+    }
+    let t = ((c - a).x * s.y - (c - a).y * s.x) / den;
+    Some(a + r * t)
+}
+
+/// Every contour point within `tol` of one of the quad's sides.
+fn near_quad(c: &[Point2<f64>], q: &[Point2<f64>; 4], tol: f64) -> bool {
+    c.iter().all(|p| {
         (0..4)
             .map(|s| segment_distance(*p, q[s], q[(s + 1) % 4]))
             .fold(f64::MAX, f64::min)
             <= tol
-    });
-    ok.then_some(idx)
+    })
 }
 
 /// Signed area with y down: positive when the polygon runs clockwise on screen.
@@ -132,18 +197,29 @@ pub fn fit_quad(
 ) -> Option<[Point2<f64>; 4]> {
     let perimeter = contour.len() as f64;
     let eps = (perimeter * cfg.approx_rate).max(1.0);
-    let mut idx = approx_closed(contour, eps);
-    if idx.len() != 4 {
-        // Blur rounds the corners of small contours into extra vertices: fall back to the
-        // four extreme points when every contour point stays near that quad.
-        idx = extreme_quad(contour, (perimeter * cfg.approx_rate * 1.5).max(1.5))?;
-    }
-    let mut q = [
-        contour[idx[0]],
-        contour[idx[1]],
-        contour[idx[2]],
-        contour[idx[3]],
-    ];
+    let idx = approx_closed(contour, eps);
+    let tol = (perimeter * cfg.approx_rate * 1.5).max(1.5);
+    let mut q = if idx.len() == 4 {
+        [
+            contour[idx[0]],
+            contour[idx[1]],
+            contour[idx[2]],
+            contour[idx[3]],
+        ]
+    } else {
+        // Blur rounds the corners of small contours into extra vertices, and a white cell
+        // next to the border notches a side: fall back to the four extreme points, or to the
+        // polygon's sides merged and extended, when every contour point stays near that quad.
+        match extreme_quad(contour, tol) {
+            Some(e) => [contour[e[0]], contour[e[1]], contour[e[2]], contour[e[3]]],
+            None if (5..=8).contains(&idx.len()) => {
+                let poly: Vec<Point2<f64>> = idx.iter().map(|&i| contour[i]).collect();
+                let q = sides_quad(poly)?;
+                (near_quad(contour, &q, tol) && opposite_sides_alike(&q)).then_some(q)?
+            }
+            None => return None,
+        }
+    };
     let area = signed_area(&q);
     if area < 0.0 {
         q.reverse();
@@ -203,6 +279,33 @@ mod tests {
             xs,
             vec![(10.0, 20.0), (10.0, 50.0), (40.0, 20.0), (40.0, 50.0)]
         );
+    }
+
+    #[test]
+    fn polygon_sides_rebuild_a_cut_corner_and_a_bent_side() {
+        let p = |x: f64, y: f64| Point2::new(x, y);
+        // A 40 px square with its TR corner cut off by a 4 px chamfer and a vertex on its
+        // left side where the side bends by 3° (a notch the polygon approximation kept).
+        let poly = vec![
+            p(10.0, 10.0),
+            p(46.0, 10.0),
+            p(50.0, 14.0),
+            p(50.0, 50.0),
+            p(10.0, 50.0),
+            p(9.0, 30.0),
+        ];
+        let q = sides_quad(poly).expect("a quad");
+        let want = [p(10.0, 10.0), p(50.0, 10.0), p(50.0, 50.0), p(10.0, 50.0)];
+        for w in want {
+            assert!(
+                q.iter().any(|c| (c - w).norm() < 1e-9),
+                "corner {w:?} not in {q:?}"
+            );
+        }
+        assert!(opposite_sides_alike(&q));
+        // Extending sides makes a trapezoid of a blob: held to the square-seen-by-a-camera rule.
+        let trapezoid = [p(0.0, 0.0), p(60.0, 0.0), p(40.0, 20.0), p(20.0, 20.0)];
+        assert!(!opposite_sides_alike(&trapezoid));
     }
 
     #[test]
