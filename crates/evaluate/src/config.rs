@@ -76,7 +76,8 @@ pub struct CourseConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TraceConfig {
-    /// A time step longer than this is a gap (frames missing). Default 0.2 s.
+    /// A time step longer than this, and than 1.5 times the trace's median step, is a gap
+    /// (frames missing). Default 0.2 s.
     pub gap_s: f64,
     /// A sample (or up to `spike_len` consecutive ones) that jumps farther than this from
     /// both its neighbours, and more than twice as far as they are apart, is a localisation

@@ -178,12 +178,21 @@ impl Trace {
         }
     }
 
-    /// Steps longer than `cfg.gap_s`.
+    /// Steps longer than `cfg.gap_s` and than 1.5 times the trace's median step: at a low
+    /// frame rate (a 4 fps video) an ordinary step is not a gap, a missing frame is.
     pub fn gaps(&self, cfg: &TraceConfig) -> Vec<Gap> {
+        let mut steps: Vec<f64> = self.samples.windows(2).map(|w| w[1].t - w[0].t).collect();
+        let median = if steps.is_empty() {
+            0.0
+        } else {
+            let mid = steps.len() / 2;
+            *steps.select_nth_unstable_by(mid, f64::total_cmp).1
+        };
+        let limit = cfg.gap_s.max(1.5 * median);
         self.samples
             .windows(2)
             .enumerate()
-            .filter(|(_, w)| w[1].t - w[0].t > cfg.gap_s)
+            .filter(|(_, w)| w[1].t - w[0].t > limit)
             .map(|(i, w)| Gap {
                 after: i,
                 start_s: w[0].t,
@@ -391,5 +400,21 @@ mod tests {
         let idx: Vec<usize> = (0..sp.len()).filter(|&i| sp[i]).collect();
         let frames: Vec<i64> = idx.iter().map(|&i| t.samples()[i].frame).collect();
         assert_eq!(frames, vec![7, 12, 13]);
+    }
+
+    #[test]
+    fn gaps_follow_the_frame_rate() {
+        // 4 fps: steps of 0.25 s are the frame rate, not gaps; one missing frame is a gap.
+        let mut v: Vec<Sample> = (0..20).map(|i| s(i, i as f64 * 0.01)).collect();
+        for x in &mut v {
+            x.t = x.frame as f64 * 0.25;
+        }
+        let cfg = TraceConfig::default();
+        assert!(Trace::new(v.clone()).unwrap().gaps(&cfg).is_empty());
+        v.remove(10);
+        let g = Trace::new(v).unwrap().gaps(&cfg);
+        assert_eq!(g.len(), 1);
+        assert_eq!(g[0].missing_frames, 1);
+        assert!((g[0].start_s - 2.25).abs() < 1e-12 && (g[0].end_s - 2.75).abs() < 1e-12);
     }
 }
