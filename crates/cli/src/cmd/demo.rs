@@ -96,9 +96,36 @@ fn film_to(spec: tagtrail_render::SequenceSpec, what: &str, out: &Path) -> Resul
     Ok(robot)
 }
 
+/// Wall time of each stage, printed as it ends and kept for the summary.
+struct Clock {
+    t0: std::time::Instant,
+    last: std::time::Instant,
+    stages: Vec<(&'static str, f64)>,
+}
+
+impl Clock {
+    fn new() -> Self {
+        let now = std::time::Instant::now();
+        Clock {
+            t0: now,
+            last: now,
+            stages: vec![],
+        }
+    }
+
+    fn end(&mut self, stage: &'static str) {
+        let now = std::time::Instant::now();
+        let s = (now - self.last).as_secs_f64();
+        self.last = now;
+        eprintln!("  ({stage}: {s:.1} s)");
+        self.stages.push((stage, s));
+    }
+}
+
 /// Runs the command; returns the exit code.
 pub fn run(args: Args) -> Result<i32> {
-    let t0 = std::time::Instant::now();
+    let mut clock = Clock::new();
+    let t0 = clock.t0;
     let out = &args.out;
     for d in ["videos", "traces", "truth"] {
         std::fs::create_dir_all(out.join(d))
@@ -132,6 +159,7 @@ pub fn run(args: Args) -> Result<i32> {
     )?;
 
     // 2. Film: the calibration sweep and one tripod video per run.
+    clock.end("arena");
     eprintln!("\n== 2. filming ({} camera, 65° across)", {
         let c = &scenario.camera;
         format!("{}x{}", c.width, c.height)
@@ -165,6 +193,7 @@ pub fn run(args: Args) -> Result<i32> {
     }
 
     // 3. Calibrate the phone from the arena markers of the sweep.
+    clock.end("filming");
     eprintln!("\n== 3. calibration");
     let camera_yml = out.join("camera.yml");
     sub(
@@ -206,6 +235,7 @@ pub fn run(args: Args) -> Result<i32> {
     );
 
     // 4. Localize every run (fixed camera: the tripod).
+    clock.end("calibration");
     eprintln!("\n== 4. localization");
     let mut traces = vec![];
     let mut loc_errors = vec![];
@@ -260,6 +290,7 @@ pub fn run(args: Args) -> Result<i32> {
     }
 
     // 5. Judge and rank: the report, then the same judging of the true paths as a check.
+    clock.end("localization");
     eprintln!("\n== 5. judging");
     let report = out.join("report");
     let mut argv: Vec<String> = vec![
@@ -321,6 +352,8 @@ pub fn run(args: Args) -> Result<i32> {
         ),
     );
 
+    clock.end("judging");
+
     // 6. Summary.
     let summary = json!({
         "quick": args.quick,
@@ -336,6 +369,7 @@ pub fn run(args: Args) -> Result<i32> {
         })).collect::<Vec<_>>(),
         "failures": failures,
         "seconds": t0.elapsed().as_secs_f64(),
+        "stage_seconds": clock.stages.iter().map(|(k, v)| json!({"stage": k, "seconds": v})).collect::<Vec<_>>(),
     });
     let summary_path = out.join("summary.json");
     std::fs::write(&summary_path, serde_json::to_string_pretty(&summary)?)
