@@ -100,6 +100,8 @@ type Batch = (Vec<Frame>, Option<Hint>);
 /// number of threads.
 const DEFAULT_BATCH: usize = 8;
 type Done = Vec<(FrameObservation, Option<GrayImage>)>;
+/// At most this many records are reserved up front (about 3 h at 25 fps).
+const MAX_RESERVED_RECORDS: u64 = 1 << 18;
 
 /// Video (or any frame source) to robot trace. See the crate docs.
 pub fn localize<S: FrameSource + ?Sized>(
@@ -117,11 +119,14 @@ pub fn localize<S: FrameSource + ?Sized>(
     };
     let total = source.frame_count();
     let keep_images = observer.wants_images();
+    // The records are the trace: reserved once when the source knows its length (no doubling
+    // slack; pages beyond what is written are never touched, so a wrong count costs nothing).
+    let reserve = total.map_or(0, |n| n.min(MAX_RESERVED_RECORDS) as usize);
     let mut sink = Sink {
         loc: &loc,
         observer,
         still: config.fixed_camera.clone().map(StillCamera::new),
-        records: vec![],
+        records: Vec::with_capacity(reserve),
         total,
         consumed: 0,
         hints: VecDeque::new(),
@@ -237,7 +242,9 @@ pub fn localize<S: FrameSource + ?Sized>(
         for (obs, a) in tail {
             records.push(Sink::period_record_with(&loc, None, &obs, a));
         }
-        records.sort_by_key(|r| r.frame);
+        // Frame indices are unique: an in-place sort, without the stable sort's copy of the
+        // whole trace.
+        records.sort_unstable_by_key(|r| r.frame);
         for r in records.iter_mut() {
             if let Some(p) = r.period.and_then(|i| periods.get(i)) {
                 let corners = r
