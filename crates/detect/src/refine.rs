@@ -26,7 +26,9 @@ pub fn refine_corners(
         .map(|i| (q[(i + 1) % 4] - q[i]).norm())
         .fold(f64::MAX, f64::min);
     let cell = side_len / cells as f64;
-    let max_shift = cell.max(2.5);
+    // A contour can cut a blurred corner by a few pixels on a small marker (2.6 px on a 20 px
+    // DICT_7X7_50 marker in the demo); the re-read and the pattern check guard the rest.
+    let max_shift = (1.5 * cell).max(3.0);
     for round in 0..cfg.iterations.max(1) {
         let mut lines = [(Point2::origin(), Vector2::zeros()); 4];
         for i in 0..4 {
