@@ -33,6 +33,16 @@ for v in "$short" "$long"; do
   measure "$(basename "$v") per-frame, OpenH264" "$ex" "$v" "$cam" builtin
   measure "$(basename "$v") --fixed-camera, OpenH264" "$ex" "$v" "$cam" builtin --fixed
 done
+# Memory over 10 minutes: the 60 s file repeated without re-encoding (needs the ffmpeg CLI), with
+# the build without FFmpeg (its shared libraries alone add ~30 MB of RSS). The example prints the
+# Rust heap's peak and what is live at the end besides peak RSS.
+ten="$out/builtin_600s.mp4"
+if [ ! -f "$ten" ] && command -v ffmpeg >/dev/null; then
+  ffmpeg -hide_banner -loglevel error -stream_loop 9 -i "$long" -c copy -y "$ten"
+fi
+if [ -f "$ten" ]; then
+  measure "$(basename "$ten") --fixed-camera, OpenH264" "$ex" "$ten" "$cam" builtin --fixed
+fi
 if cargo build --release -p tagtrail-localize --features ffmpeg --example localize_throughput \
     --target-dir "$root/target/bench-ffmpeg" --manifest-path "$root/Cargo.toml" 2>/dev/null; then
   ff="$root/target/bench-ffmpeg/release/examples/localize_throughput"
