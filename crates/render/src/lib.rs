@@ -66,7 +66,7 @@ pub use clutter::ClutterSpec;
 pub use degrade::Degradations;
 pub use error::RenderError;
 pub use photometric::Photometric;
-pub use raster::{Antialias, RasterStats};
+pub use raster::{Antialias, RasterStats, RayGrid};
 pub use renderer::{Rendered, Renderer};
 pub use scene::{LayoutSource, MarkerTexture, Plane, Scene, Texture};
 pub use sequence::{Frame, Motion, Sequence, SequenceSpec};

@@ -129,6 +129,8 @@ pub(crate) struct Surfaces<'a> {
     /// Per plane, `paper − ink`, the span of image texels.
     pub image_span: Vec<f32>,
     pub background: f32,
+    /// Precomputed rays of the corners and probes, when the camera lies in a grid.
+    pub grid: Option<GridView<'a>>,
 }
 
 /// Relative depth within which a later plane wins over an earlier one (decals: a marker
@@ -146,6 +148,105 @@ struct Corner {
 #[inline]
 fn key(plane: usize, class: u8) -> u32 {
     ((plane as u32 + 1) << 8) | class as u32
+}
+
+/// The undistorted rays of one camera on its half-pixel grid, solved once: point `(a, b)` is
+/// pixel position `(a/2 − ½, b/2 − ½)`, `a ∈ 0..=2W`, `b ∈ 0..=2H`. It holds every lattice
+/// corner (`a`, `b` even), pixel centre (both odd) and side midpoint (one odd) the
+/// rasteriser's corners and probes look at, for the whole image and for any window of it
+/// (a camera whose principal point is shifted by whole pixels): a simulator rendering many
+/// images through one camera skips the Newton solve of those rays. The supersamples still
+/// solve theirs. The rays are the ones [`rasterize`] solves, to Newton's tolerance (1e-13).
+#[derive(Clone)]
+pub struct RayGrid {
+    camera: CameraModel,
+    cols: usize,
+    /// `(x, y)` of the ray `(x, y, 1)`; NaN where the pixel has no ray.
+    rays: Vec<[f64; 2]>,
+}
+
+impl std::fmt::Debug for RayGrid {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RayGrid")
+            .field("camera", &self.camera)
+            .field("points", &self.rays.len())
+            .finish()
+    }
+}
+
+impl RayGrid {
+    /// Solves the rays of `camera`'s half-pixel grid (`(2W + 1) × (2H + 1)` points).
+    pub fn new(camera: &CameraModel) -> Self {
+        let cols = 2 * camera.width as usize + 1;
+        let rows = 2 * camera.height as usize + 1;
+        let mut rays = vec![[f64::NAN; 2]; cols * rows];
+        for (b, row) in rays.chunks_mut(cols).enumerate() {
+            let mut prev: [Option<Point2<f64>>; 2] = [None, None];
+            for (a, r) in row.iter_mut().enumerate() {
+                let q = Point2::new(a as f64 / 2.0 - 0.5, b as f64 / 2.0 - 0.5);
+                let xd = camera.pixel_to_normalized(&q);
+                let guess = match prev {
+                    [Some(p), Some(c)] => Point2::from(c.coords * 2.0 - p.coords),
+                    [_, Some(c)] => c,
+                    _ => xd,
+                };
+                match camera.undistort_from(&xd, &guess) {
+                    Some(xn) => {
+                        prev = [prev[1], Some(xn)];
+                        *r = [xn.x, xn.y];
+                    }
+                    None => prev = [None, None],
+                }
+            }
+        }
+        RayGrid {
+            camera: *camera,
+            cols,
+            rays,
+        }
+    }
+
+    /// The camera it was solved for.
+    pub fn camera(&self) -> &CameraModel {
+        &self.camera
+    }
+
+    /// Where `camera` sits in this grid: the whole-pixel offset `(x0, y0)` of its image in
+    /// the grid camera's, when it is the same lens with the principal point shifted by whole
+    /// pixels and its image lies inside.
+    pub(crate) fn offset_of(&self, camera: &CameraModel) -> Option<(usize, usize)> {
+        let g = &self.camera;
+        if camera.fx != g.fx || camera.fy != g.fy || camera.distortion != g.distortion {
+            return None;
+        }
+        let (dx, dy) = (g.cx - camera.cx, g.cy - camera.cy);
+        let (x0, y0) = (dx.round(), dy.round());
+        let whole = (dx - x0).abs() < 1e-9 && (dy - y0).abs() < 1e-9;
+        if !whole || x0 < 0.0 || y0 < 0.0 {
+            return None;
+        }
+        let (x0, y0) = (x0 as usize, y0 as usize);
+        (x0 + camera.width as usize <= g.width as usize
+            && y0 + camera.height as usize <= g.height as usize)
+            .then_some((x0, y0))
+    }
+}
+
+/// A [`RayGrid`] seen from a window camera: grid index `(2·(x + x0) + a, 2·(y + y0) + b)`.
+#[derive(Clone, Copy)]
+pub(crate) struct GridView<'a> {
+    pub grid: &'a RayGrid,
+    pub x0: usize,
+    pub y0: usize,
+}
+
+impl GridView<'_> {
+    /// The ray at half-pixel index `(a, b)` of the window (`a = 2i` for lattice column `i`).
+    #[inline]
+    fn ray(&self, a: usize, b: usize) -> Option<Vector3<f64>> {
+        let [x, y] = self.grid.rays[(b + 2 * self.y0) * self.grid.cols + a + 2 * self.x0];
+        x.is_finite().then(|| Vector3::new(x, y, 1.0))
+    }
 }
 
 impl Surfaces<'_> {
@@ -236,6 +337,17 @@ pub(crate) fn rasterize(s: &Surfaces, aa: &Antialias, parallel: bool) -> (FloatI
         lw * (h + 1)
     ];
     let lattice_rays = for_rows(&mut lattice, lw, parallel, |j, row| {
+        if let Some(g) = &s.grid {
+            for (i, c) in row.iter_mut().enumerate() {
+                if let Some(v) = g.ray(2 * i, 2 * j) {
+                    *c = Corner {
+                        ray: [v.x as f32, v.y as f32],
+                        key: s.classify(&s.trace(&v)),
+                    };
+                }
+            }
+            return row.len() as u64;
+        }
         // Newton starts from the linear extrapolation of the two previous solutions along
         // the row: second-order close, so it converges in one step.
         let mut prev: [Option<Point2<f64>>; 2] = [None, None];
@@ -342,8 +454,18 @@ fn probe_is_uniform(
         Vector2::new(0.0, 0.5),
     ] {
         st.rays += 1;
-        let q = Point2::new(xf + o.x, yf + o.y);
-        let k = match s.ray(q, &start.at(s, q, o)) {
+        let ray = match &s.grid {
+            // o is 0 or ±½: the probe is grid point (2x + 1 + 2·o.x, 2y + 1 + 2·o.y).
+            Some(g) => g.ray(
+                (2 * x + 1).wrapping_add_signed((2.0 * o.x) as isize),
+                (2 * y + 1).wrapping_add_signed((2.0 * o.y) as isize),
+            ),
+            None => {
+                let q = Point2::new(xf + o.x, yf + o.y);
+                s.ray(q, &start.at(s, q, o))
+            }
+        };
+        let k = match ray {
             Some(v) => s.classify(&s.trace(&v)),
             None => 0,
         };

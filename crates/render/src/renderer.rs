@@ -2,12 +2,14 @@
 //! A render is four steps: planes into the camera frame, rasterise reflectance, light it, and
 //! degrade it to 8 bits; the truth comes from the same camera-frame planes.
 
+use std::sync::Arc;
+
 use tagtrail_geometry::{Pose, Rng};
 use tagtrail_image::GrayImage;
 
 use crate::buffer::FloatImage;
 use crate::error::RenderError;
-use crate::raster::{RasterStats, Surfaces, rasterize};
+use crate::raster::{GridView, RasterStats, RayGrid, Surfaces, rasterize};
 use crate::ray::CameraPlane;
 use crate::scene::{Scene, Texture, check_pose};
 use crate::texture::{Assets, PlaneMarkers, Prepared, class};
@@ -31,6 +33,7 @@ pub struct Renderer {
     prepared: Vec<Prepared>,
     markers: Vec<Option<PlaneMarkers>>,
     parallel: bool,
+    grid: Option<Arc<RayGrid>>,
 }
 
 impl Renderer {
@@ -50,6 +53,7 @@ impl Renderer {
             prepared,
             markers,
             parallel: false,
+            grid: None,
         })
     }
 
@@ -62,6 +66,14 @@ impl Renderer {
     /// either way.
     pub fn set_parallel(&mut self, parallel: bool) {
         self.parallel = parallel;
+    }
+
+    /// Uses the rays of `grid` (solved once for a camera) for every camera that is that
+    /// camera or a window of it (see [`set_camera`](Self::set_camera)); other cameras solve
+    /// their own. `None` drops it. The image is the same either way, up to rays that agree to
+    /// Newton's tolerance.
+    pub fn set_ray_grid(&mut self, grid: Option<Arc<RayGrid>>) {
+        self.grid = grid;
     }
 
     /// Moves the camera.
@@ -188,6 +200,10 @@ impl Renderer {
             values,
             image_span,
             background: s.background as f32,
+            grid: self.grid.as_deref().and_then(|grid| {
+                let (x0, y0) = grid.offset_of(&s.camera)?;
+                Some(GridView { grid, x0, y0 })
+            }),
         }
     }
 }

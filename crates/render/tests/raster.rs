@@ -10,7 +10,7 @@ use nalgebra::{Point2, Point3, Translation3, UnitQuaternion, Vector3};
 use tagtrail_geometry::{CameraModel, Distortion, Pose};
 use tagtrail_image::GrayImage;
 use tagtrail_markers::Dictionary;
-use tagtrail_render::{Antialias, Assets, Plane, Renderer, Texture};
+use tagtrail_render::{Antialias, Assets, FloatImage, Plane, RayGrid, Renderer, Texture};
 
 #[test]
 fn fronto_parallel_marker_cells_read_back_exactly() {
@@ -205,6 +205,88 @@ fn rendering_and_truth_agree_under_strong_distortion() {
                 "{camera:?} {q}"
             );
         }
+    }
+}
+
+/// Largest difference between `a` and the window of `b` at `(x0, y0)`.
+fn window_difference(a: &FloatImage, b: &FloatImage, x0: usize, y0: usize) -> f32 {
+    let mut worst = 0.0f32;
+    for y in 0..a.height {
+        for x in 0..a.width {
+            worst = worst.max((a.get(x, y) - b.get(x + x0, y + y0)).abs());
+        }
+    }
+    worst
+}
+
+#[test]
+fn a_ray_grid_renders_the_same_image_whole_and_in_windows() {
+    let camera = CameraModel::new(
+        320,
+        240,
+        260.0,
+        262.0,
+        161.3,
+        118.9,
+        Distortion::BrownConrady {
+            k1: -0.32,
+            k2: 0.12,
+            p1: 0.001,
+            p2: -0.0015,
+            k3: -0.02,
+            k4: 0.05,
+            k5: 0.01,
+            k6: 0.0,
+        },
+    )
+    .unwrap();
+    let pose = facing_plane(0.05, 0.02, 0.7)
+        * Pose::from_parts(
+            Translation3::identity(),
+            UnitQuaternion::from_euler_angles(0.4, -0.3, 0.5),
+        );
+    let s = scene(camera, vec![marker("DICT_5X5_250", 9, 0.2, 0.06, pose)]);
+    let plain = Renderer::new(s, &Assets::new()).unwrap();
+    let mut gridded = plain.clone();
+    gridded.set_ray_grid(Some(Arc::new(RayGrid::new(&camera))));
+    let (a, sa) = plain.render_reflectance();
+    let (b, sb) = gridded.render_reflectance();
+    assert!(sa.supersampled > 1000, "the marker's edges are in view");
+    assert_eq!(sa, sb, "the same pixels are probed and supersampled");
+    assert!(window_difference(&a, &b, 0, 0) < 1e-6);
+    // Windows (principal point shifted by whole pixels) read the same grid.
+    let mut windowed = plain.clone();
+    for (x0, y0, w, h) in [(40, 30, 100, 80), (0, 0, 320, 1), (219, 139, 101, 101)] {
+        let win = CameraModel {
+            width: w,
+            height: h,
+            cx: camera.cx - x0 as f64,
+            cy: camera.cy - y0 as f64,
+            ..camera
+        };
+        gridded.set_camera(win).unwrap();
+        windowed.set_camera(win).unwrap();
+        let (c, _) = gridded.render_reflectance();
+        let (d, _) = windowed.render_reflectance();
+        assert!(window_difference(&c, &b, x0, y0) < 1e-6, "{x0},{y0}");
+        assert!(window_difference(&d, &b, x0, y0) < 1e-6, "{x0},{y0}");
+    }
+    // Another lens, or a half-pixel shift, is not in the grid: it solves its own rays.
+    for other in [
+        CameraModel {
+            fx: 250.0,
+            ..camera
+        },
+        CameraModel {
+            cx: camera.cx - 0.5,
+            ..camera
+        },
+    ] {
+        gridded.set_camera(other).unwrap();
+        windowed.set_camera(other).unwrap();
+        let (c, _) = gridded.render_reflectance();
+        let (d, _) = windowed.render_reflectance();
+        assert_eq!(c.data, d.data);
     }
 }
 

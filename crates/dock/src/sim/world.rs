@@ -10,8 +10,8 @@ use nalgebra::{Translation3, UnitQuaternion, Vector3};
 use tagtrail_geometry::{CameraModel, Pose, Rng};
 use tagtrail_image::GrayImage;
 use tagtrail_render::{
-    Antialias, Assets, ClutterSpec, Degradations, MarkerTexture, Photometric, Plane, Renderer,
-    Scene, Texture,
+    Antialias, Assets, ClutterSpec, Degradations, MarkerTexture, Photometric, Plane, RayGrid,
+    Renderer, Scene, Texture,
 };
 
 use crate::error::DockError;
@@ -108,7 +108,10 @@ impl World {
             degradations: Degradations::default(),
             seed: 0,
         };
-        let renderer = Renderer::new(scene, &Assets::new())?;
+        let mut renderer = Renderer::new(scene, &Assets::new())?;
+        // Every image is the full camera or a window of it: its corner and probe rays are
+        // solved once here (≈0.2 s), not in every render.
+        renderer.set_ray_grid(Some(std::sync::Arc::new(RayGrid::new(&sim.camera))));
         let degradations = Degradations {
             blur_sigma: sim.blur_sigma,
             noise_sigma: sim.noise_sigma,
