@@ -66,6 +66,11 @@ pub struct DecodeConfig {
     pub min_contrast: f64,
     /// Also look for white-on-black markers. Default false.
     pub detect_inverted: bool,
+    /// Keep a marker that nothing but its cell centres confirms: its corners would not refine
+    /// and it is too small for the pattern check. Default false: on the rendered suite this
+    /// drops 6 of 8 false positives (blobs of 1–2 px cells) for 0.5–3% of the clean sets'
+    /// recall (markers of about a pixel per cell).
+    pub accept_unverified: bool,
 }
 
 impl Default for DecodeConfig {
@@ -75,6 +80,7 @@ impl Default for DecodeConfig {
             max_border_error_rate: 0.15,
             min_contrast: 20.0,
             detect_inverted: false,
+            accept_unverified: false,
         }
     }
 }

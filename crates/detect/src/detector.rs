@@ -238,6 +238,13 @@ impl Detector {
             judged: 0,
             wrong: 0,
         });
+        if cfg.refine.enabled && !refined && pattern.judged == 0 && !cfg.decode.accept_unverified {
+            report.rejected.push(Rejected {
+                corners: order_corners(&corners, decoded.rotation),
+                reason: DecodeFailure::Unverified,
+            });
+            return;
+        }
         if pattern.contradicts() {
             report.rejected.push(Rejected {
                 corners: order_corners(&corners, decoded.rotation),

@@ -20,18 +20,47 @@ fn detector() -> Detector {
     Detector::new(cfg, dicts).unwrap()
 }
 
+/// Blocky noise: random gray squares of `blocks` px, the kind of texture that makes quads.
+fn blocky_noise(w: usize, h: usize, seed: u64, blocks: usize) -> GrayImage {
+    let mut rng = tagtrail_geometry::Rng::new(seed);
+    let cells: Vec<u8> = (0..(w / blocks + 1) * (h / blocks + 1))
+        .map(|_| rng.below(256) as u8)
+        .collect();
+    let data: Vec<u8> = (0..w * h)
+        .map(|i| cells[(i / w / blocks) * (w / blocks + 1) + (i % w) / blocks])
+        .collect();
+    GrayImage::from_vec(w, h, data).unwrap()
+}
+
+/// Cases a random run once found, kept so that they are checked every time.
+#[test]
+fn noise_found_before_gives_no_markers() {
+    for (w, h, seed, blocks) in [(61, 85, 3521986326806837828u64, 4)] {
+        let found = detector().detect(&blocky_noise(w, h, seed, blocks));
+        assert!(
+            found.is_empty(),
+            "{w}x{h} noise seed {seed}: {:?}",
+            found
+                .iter()
+                .map(|d| (d.dictionary, d.id, d.corners, d.hamming, d.pattern))
+                .collect::<Vec<_>>()
+        );
+    }
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    // A fixed seed: the same cases on every run (CI must not pass or fail by chance).
+    #![proptest_config(ProptestConfig {
+        cases: 256,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(20261217),
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn noise_images_give_no_markers(w in 0usize..160, h in 0usize..160, seed in any::<u64>(), blocks in 1usize..12) {
-        // Blocky noise: random gray squares of `blocks` px, the kind of texture that makes quads.
-        let mut rng = tagtrail_geometry::Rng::new(seed);
-        let cells: Vec<u8> = (0..(w / blocks + 1) * (h / blocks + 1)).map(|_| rng.below(256) as u8).collect();
-        let data: Vec<u8> = (0..w * h).map(|i| cells[(i / w / blocks) * (w / blocks + 1) + (i % w) / blocks]).collect();
-        let img = GrayImage::from_vec(w, h, data).unwrap();
-        let found = detector().detect(&img);
-        prop_assert!(found.is_empty(), "{} false markers in {w}x{h} noise", found.len());
+        let found = detector().detect(&blocky_noise(w, h, seed, blocks));
+        prop_assert!(found.is_empty(), "{} false markers in {w}x{h} noise seed {seed} blocks {blocks}", found.len());
     }
 
     #[test]
