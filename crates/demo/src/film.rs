@@ -49,6 +49,8 @@ pub fn film(
     let mut seq = Sequence::new(spec, &Assets::new()).map_err(render)?;
     // Rows on all cores: the images are the same as on one.
     seq.set_parallel(true);
+    // One camera for the whole video: its rays are solved once, not in every frame.
+    seq.use_ray_grid();
     let total = seq.frames();
     let mut writer = Mp4Writer::create(out, w, h, fps).map_err(video)?;
     let mut robot = Vec::new();

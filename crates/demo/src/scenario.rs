@@ -72,7 +72,7 @@ pub struct Scenario {
 }
 
 impl Scenario {
-    /// The quick demo (960x540, 4 fps, a fast robot) or the full one (1280x720, 10 fps).
+    /// The quick demo (960x540, 4 fps, a fast robot: 0.45 m/s) or the full one (1280x720, 10 fps).
     pub fn new(quick: bool) -> Self {
         let (w, h) = if quick { (960, 540) } else { (1280, 720) };
         // 65° across: fx = (w/2) / tan(32.5°).
@@ -90,7 +90,7 @@ impl Scenario {
         Scenario {
             camera,
             fps: if quick { 4.0 } else { 10.0 },
-            speed: if quick { 0.35 } else { 0.25 },
+            speed: if quick { 0.45 } else { 0.25 },
             sweep_frames: if quick { 40 } else { 60 },
             linger_s: 2.0,
             seed: 2026,

@@ -190,6 +190,14 @@ impl Sequence {
         self.renderer.set_parallel(parallel);
     }
 
+    /// Solves the camera's pixel rays once for all frames ([`crate::RayGrid`]: 64 bytes per
+    /// pixel) instead of in every frame; the frames are the same to 1e-6 of reflectance.
+    pub fn use_ray_grid(&mut self) {
+        let camera = self.renderer.scene().camera;
+        self.renderer
+            .set_ray_grid(Some(std::sync::Arc::new(crate::RayGrid::new(&camera))));
+    }
+
     /// The renderer with the poses of the last frame.
     pub fn renderer(&self) -> &Renderer {
         &self.renderer
