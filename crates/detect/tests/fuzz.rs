@@ -32,20 +32,20 @@ fn blocky_noise(w: usize, h: usize, seed: u64, blocks: usize) -> GrayImage {
     GrayImage::from_vec(w, h, data).unwrap()
 }
 
-/// Cases a random run once found, kept so that they are checked every time.
+/// A case a random run once found, kept so that it is checked every time: a 7 px blob of
+/// noise at the image edge read as DICT_4X4_50 id 17.
 #[test]
 fn noise_found_before_gives_no_markers() {
-    for (w, h, seed, blocks) in [(61, 85, 3521986326806837828u64, 4)] {
-        let found = detector().detect(&blocky_noise(w, h, seed, blocks));
-        assert!(
-            found.is_empty(),
-            "{w}x{h} noise seed {seed}: {:?}",
-            found
-                .iter()
-                .map(|d| (d.dictionary, d.id, d.corners, d.hamming, d.pattern))
-                .collect::<Vec<_>>()
-        );
-    }
+    let (w, h, seed, blocks) = (61, 85, 3521986326806837828u64, 4);
+    let found = detector().detect(&blocky_noise(w, h, seed, blocks));
+    assert!(
+        found.is_empty(),
+        "{w}x{h} noise seed {seed}: {:?}",
+        found
+            .iter()
+            .map(|d| (d.dictionary, d.id, d.corners, d.hamming, d.pattern))
+            .collect::<Vec<_>>()
+    );
 }
 
 proptest! {
