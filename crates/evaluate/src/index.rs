@@ -180,8 +180,35 @@ impl SegmentIndex {
         if let Some((c, _)) = pending {
             out.push(c);
         }
-        out.sort_by(|a, b| a.distance.total_cmp(&b.distance));
+        // Ties (a junction: the same point on two branches) in branch order, as the cell
+        // lists them; the unstable sort is several times cheaper on these few items.
+        out.sort_unstable_by(|a, b| {
+            a.distance
+                .total_cmp(&b.distance)
+                .then(a.branch.cmp(&b.branch))
+                .then(a.s.total_cmp(&b.s))
+        });
         out.truncate(max);
+    }
+
+    /// The nearest point within the radius, if any: `candidates(p, 1, ..)`'s first, without
+    /// collecting every branch's minima (what the registration's iterations need).
+    pub fn nearest_within(&self, p: Point2<f64>) -> Option<Candidate> {
+        let mut best: Option<(f64, f64, &Seg)> = None;
+        for &k in self.cell_items(p) {
+            let s = &self.segs[k as usize];
+            let (d2, t) = seg_dist2(s, p);
+            if best.is_none_or(|b| d2 < b.0) {
+                best = Some((d2, t, s));
+            }
+        }
+        let (d2, t, s) = best.filter(|b| b.0 <= self.radius * self.radius)?;
+        Some(Candidate {
+            branch: s.branch as usize,
+            s: s.s0 + t * s.len,
+            distance: d2.sqrt(),
+            point: s.a + s.d * t,
+        })
     }
 
     /// The nearest point of the whole track (exact; scans every segment when nothing lies

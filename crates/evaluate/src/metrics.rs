@@ -152,7 +152,7 @@ pub(crate) fn account(
     let nv = devs.len().max(1) as f64;
     let mean = devs.iter().sum::<f64>() / nv;
     let rms = (devs.iter().map(|d| d * d).sum::<f64>() / nv).sqrt();
-    devs.sort_by(f64::total_cmp);
+    devs.sort_unstable_by(f64::total_cmp);
     let pct = |q: f64| {
         if devs.is_empty() {
             0.0

@@ -113,7 +113,6 @@ pub fn fit_similarity(
     let c = pts.iter().fold(Vector2::zeros(), |a, p| a + p.coords) / pts.len() as f64;
     let u: Vec<Vector2<f64>> = pts.iter().map(|p| p.coords - c).collect();
     let mut x = Vector4::new(1.0, 0.0, c.x, c.y); // (a, b, t'x, t'y) with p' = A u + t'
-    let mut buf = Vec::new();
     let mut before: Option<f64> = None;
     let mut used = 0;
     let mut mean_after = 0.0;
@@ -128,8 +127,10 @@ pub fn fit_similarity(
                 x[0] * ui.x - x[1] * ui.y + x[2],
                 x[1] * ui.x + x[0] * ui.y + x[3],
             );
-            index.candidates(p, 1, &mut buf);
-            let Some(q) = buf.first() else { continue };
+            let Some(q) = index.nearest_within(p) else {
+                continue;
+            };
+            let q = &q;
             if q.distance * q.distance > r2 {
                 continue;
             }

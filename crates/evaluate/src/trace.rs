@@ -126,9 +126,10 @@ impl Trace {
         if e.is_empty() {
             return None;
         }
-        e.sort_by(f64::total_cmp);
-        // Median absolute value of a normal variable = 0.6745 σ.
-        Some(e[e.len() / 2] / 0.6745 / 1.5f64.sqrt())
+        // Median absolute value of a normal variable = 0.6745 σ (selected, not sorted).
+        let mid = e.len() / 2;
+        let median = *e.select_nth_unstable_by(mid, f64::total_cmp).1;
+        Some(median / 0.6745 / 1.5f64.sqrt())
     }
 
     /// The headings with their half-turn flips undone: a square marker's orientation is
@@ -256,8 +257,8 @@ impl Trace {
                 .step_by(step)
                 .map(|s| index.nearest(Point2::from(s.p.coords * scale)).distance)
                 .collect();
-            d.sort_by(f64::total_cmp);
-            d[d.len() / 2]
+            let mid = d.len() / 2;
+            *d.select_nth_unstable_by(mid, f64::total_cmp).1
         };
         let m = median(1.0);
         if m <= max_median_m {
