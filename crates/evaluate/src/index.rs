@@ -191,9 +191,9 @@ impl SegmentIndex {
         out.truncate(max);
     }
 
-    /// The nearest point within the radius, if any: `candidates(p, 1, ..)`'s first, without
-    /// collecting every branch's minima (what the registration's iterations need).
-    pub fn nearest_within(&self, p: Point2<f64>) -> Option<Candidate> {
+    /// The nearest point among the segments listed in `p`'s cell: (squared distance,
+    /// fraction, segment).
+    fn nearest_in_cell(&self, p: Point2<f64>) -> Option<(f64, f64, &Seg)> {
         let mut best: Option<(f64, f64, &Seg)> = None;
         for &k in self.cell_items(p) {
             let s = &self.segs[k as usize];
@@ -202,26 +202,22 @@ impl SegmentIndex {
                 best = Some((d2, t, s));
             }
         }
-        let (d2, t, s) = best.filter(|b| b.0 <= self.radius * self.radius)?;
-        Some(Candidate {
-            branch: s.branch as usize,
-            s: s.s0 + t * s.len,
-            distance: d2.sqrt(),
-            point: s.a + s.d * t,
-        })
+        best
+    }
+
+    /// The nearest point within the radius, if any: `candidates(p, 1, ..)`'s first, without
+    /// collecting every branch's minima (what the registration's iterations need).
+    pub fn nearest_within(&self, p: Point2<f64>) -> Option<Candidate> {
+        let (d2, t, s) = self
+            .nearest_in_cell(p)
+            .filter(|b| b.0 <= self.radius * self.radius)?;
+        Some(candidate(s, d2, t))
     }
 
     /// The nearest point of the whole track (exact; scans every segment when nothing lies
     /// within the radius).
     pub fn nearest(&self, p: Point2<f64>) -> Candidate {
-        let mut best: Option<(f64, f64, &Seg)> = None;
-        for &k in self.cell_items(p) {
-            let s = &self.segs[k as usize];
-            let (d2, t) = seg_dist2(s, p);
-            if best.is_none_or(|b| d2 < b.0) {
-                best = Some((d2, t, s));
-            }
-        }
+        let mut best = self.nearest_in_cell(p);
         if best.is_none_or(|b| b.0 > self.radius * self.radius) {
             for s in &self.segs {
                 let (d2, t) = seg_dist2(s, p);
@@ -231,12 +227,7 @@ impl SegmentIndex {
             }
         }
         let (d2, t, s) = best.expect("a graph has at least one segment");
-        Candidate {
-            branch: s.branch as usize,
-            s: s.s0 + t * s.len,
-            distance: d2.sqrt(),
-            point: s.a + s.d * t,
-        }
+        candidate(s, d2, t)
     }
 
     /// Unit normal of the segment under a candidate, and whether the candidate is at an end
@@ -247,6 +238,16 @@ impl SegmentIndex {
         let d = b.points[i + 1] - b.points[i];
         let n = Vector2::new(-d.y, d.x).normalize();
         (n, t <= 1e-9 || t >= 1.0 - 1e-9)
+    }
+}
+
+/// The candidate at fraction `t` of segment `s`, `d2` (squared) from the query.
+fn candidate(s: &Seg, d2: f64, t: f64) -> Candidate {
+    Candidate {
+        branch: s.branch as usize,
+        s: s.s0 + t * s.len,
+        distance: d2.sqrt(),
+        point: s.a + s.d * t,
     }
 }
 
