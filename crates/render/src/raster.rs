@@ -181,21 +181,11 @@ impl RayGrid {
         let rows = 2 * camera.height as usize + 1;
         let mut rays = vec![[f64::NAN; 2]; cols * rows];
         for (b, row) in rays.chunks_mut(cols).enumerate() {
-            let mut prev: [Option<Point2<f64>>; 2] = [None, None];
+            let mut solver = RowRays::default();
             for (a, r) in row.iter_mut().enumerate() {
                 let q = Point2::new(a as f64 / 2.0 - 0.5, b as f64 / 2.0 - 0.5);
-                let xd = camera.pixel_to_normalized(&q);
-                let guess = match prev {
-                    [Some(p), Some(c)] => Point2::from(c.coords * 2.0 - p.coords),
-                    [_, Some(c)] => c,
-                    _ => xd,
-                };
-                match camera.undistort_from(&xd, &guess) {
-                    Some(xn) => {
-                        prev = [prev[1], Some(xn)];
-                        *r = [xn.x, xn.y];
-                    }
-                    None => prev = [None, None],
+                if let Some(xn) = solver.next(camera, q) {
+                    *r = [xn.x, xn.y];
                 }
             }
         }
@@ -229,6 +219,32 @@ impl RayGrid {
         (x0 + camera.width as usize <= g.width as usize
             && y0 + camera.height as usize <= g.height as usize)
             .then_some((x0, y0))
+    }
+}
+
+/// Undistorted rays of consecutive points along a row: Newton starts from the linear
+/// extrapolation of the two previous solutions (second-order close, so it converges in one
+/// step), and from the distorted point after a point without a ray.
+#[derive(Default)]
+struct RowRays {
+    prev: [Option<Point2<f64>>; 2],
+}
+
+impl RowRays {
+    /// The normalised ray `(x, y)` (of `(x, y, 1)`) through pixel position `q`.
+    fn next(&mut self, camera: &CameraModel, q: Point2<f64>) -> Option<Point2<f64>> {
+        let xd = camera.pixel_to_normalized(&q);
+        let guess = match self.prev {
+            [Some(a), Some(b)] => Point2::from(b.coords * 2.0 - a.coords),
+            [_, Some(b)] => b,
+            _ => xd,
+        };
+        let xn = camera.undistort_from(&xd, &guess);
+        self.prev = match xn {
+            Some(xn) => [self.prev[1], Some(xn)],
+            None => [None, None],
+        };
+        xn
     }
 }
 
@@ -348,25 +364,15 @@ pub(crate) fn rasterize(s: &Surfaces, aa: &Antialias, parallel: bool) -> (FloatI
             }
             return row.len() as u64;
         }
-        // Newton starts from the linear extrapolation of the two previous solutions along
-        // the row: second-order close, so it converges in one step.
-        let mut prev: [Option<Point2<f64>>; 2] = [None, None];
+        let mut solver = RowRays::default();
         for (i, c) in row.iter_mut().enumerate() {
             let q = Point2::new(i as f64 - 0.5, j as f64 - 0.5);
-            let guess = match prev {
-                [Some(a), Some(b)] => Point2::from(b.coords * 2.0 - a.coords),
-                [_, Some(b)] => b,
-                _ => s.camera.pixel_to_normalized(&q),
-            };
-            match s.ray(q, &guess) {
-                Some(v) => {
-                    prev = [prev[1], Some(Point2::new(v.x, v.y))];
-                    *c = Corner {
-                        ray: [v.x as f32, v.y as f32],
-                        key: s.classify(&s.trace(&v)),
-                    };
-                }
-                None => prev = [None, None],
+            if let Some(xn) = solver.next(s.camera, q) {
+                let v = Vector3::new(xn.x, xn.y, 1.0);
+                *c = Corner {
+                    ray: [v.x as f32, v.y as f32],
+                    key: s.classify(&s.trace(&v)),
+                };
             }
         }
         row.len() as u64

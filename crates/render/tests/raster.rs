@@ -140,28 +140,33 @@ fn pixel_centres_are_at_integer_coordinates() {
     assert_eq!(out.image.get(20, 30), 128);
 }
 
+/// A 320x240 lens with strong barrel distortion and the rational terms.
+fn strong_barrel() -> CameraModel {
+    CameraModel::new(
+        320,
+        240,
+        260.0,
+        262.0,
+        161.3,
+        118.9,
+        Distortion::BrownConrady {
+            k1: -0.32,
+            k2: 0.12,
+            p1: 0.001,
+            p2: -0.0015,
+            k3: -0.02,
+            k4: 0.05,
+            k5: 0.01,
+            k6: 0.0,
+        },
+    )
+    .unwrap()
+}
+
 #[test]
 fn rendering_and_truth_agree_under_strong_distortion() {
     let cameras = [
-        CameraModel::new(
-            320,
-            240,
-            260.0,
-            262.0,
-            161.3,
-            118.9,
-            Distortion::BrownConrady {
-                k1: -0.32,
-                k2: 0.12,
-                p1: 0.001,
-                p2: -0.0015,
-                k3: -0.02,
-                k4: 0.05,
-                k5: 0.01,
-                k6: 0.0,
-            },
-        )
-        .unwrap(),
+        strong_barrel(),
         CameraModel::new(
             320,
             240,
@@ -221,25 +226,7 @@ fn window_difference(a: &FloatImage, b: &FloatImage, x0: usize, y0: usize) -> f3
 
 #[test]
 fn a_ray_grid_renders_the_same_image_whole_and_in_windows() {
-    let camera = CameraModel::new(
-        320,
-        240,
-        260.0,
-        262.0,
-        161.3,
-        118.9,
-        Distortion::BrownConrady {
-            k1: -0.32,
-            k2: 0.12,
-            p1: 0.001,
-            p2: -0.0015,
-            k3: -0.02,
-            k4: 0.05,
-            k5: 0.01,
-            k6: 0.0,
-        },
-    )
-    .unwrap();
+    let camera = strong_barrel();
     let pose = facing_plane(0.05, 0.02, 0.7)
         * Pose::from_parts(
             Translation3::identity(),
