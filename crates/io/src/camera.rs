@@ -1,5 +1,6 @@
 //! OpenCV camera files: `camera_matrix`, `distortion_coefficients`, `image_width`,
-//! `image_height` (and `avg_reprojection_error`), as written by OpenCV's calibration samples.
+//! `image_height` (and `avg_reprojection_error`), as written by OpenCV's calibration samples,
+//! in FileStorage YAML or XML (read by content, written by the file name's extension).
 //! Fisheye files are recognised by our `distortion_model: "kannala_brandt"` field (OpenCV's
 //! fisheye samples write the same keys with 4 coefficients).
 
@@ -9,7 +10,7 @@ use tagtrail_geometry::{CameraModel, Distortion};
 
 use crate::IoError;
 use crate::error::{read_text, write_bytes};
-use crate::opencv_yaml::{self, Node};
+use crate::opencv_storage::{self, Format, Node, Writer};
 
 /// A camera file's content.
 #[derive(Debug, Clone, PartialEq)]
@@ -29,13 +30,13 @@ pub struct CameraExtras {
     pub fields: Vec<(String, String)>,
 }
 
-/// Reads an OpenCV YAML camera file. `image_size` supplies the size for files that do not
+/// Reads an OpenCV camera file (YAML or XML). `image_size` supplies the size for files that do not
 /// state it (e.g. OpenCV's tutorial files); a file that does state it wins, and a mismatch with
 /// `image_size` is an error (a camera calibrated at another resolution is wrong here).
 pub fn read_camera(path: &Path, image_size: Option<(u32, u32)>) -> Result<CameraFile, IoError> {
     let text = read_text(path)?;
     let fail = |m: String| IoError::format(path, m);
-    let doc = opencv_yaml::parse(&text).map_err(fail)?;
+    let doc = opencv_storage::parse(&text).map_err(fail)?;
     let k = match doc.get("camera_matrix") {
         Some(Node::Matrix {
             rows: 3,
@@ -43,7 +44,7 @@ pub fn read_camera(path: &Path, image_size: Option<(u32, u32)>) -> Result<Camera
             data,
             ..
         }) => data.clone(),
-        Some(_) => return Err(fail("`camera_matrix` must be a 3x3 !!opencv-matrix".into())),
+        Some(_) => return Err(fail("`camera_matrix` must be a 3x3 opencv-matrix".into())),
         None => return Err(fail("no `camera_matrix`".into())),
     };
     if k[1].abs() > 1e-9 * k[0].abs()
@@ -60,7 +61,7 @@ pub fn read_camera(path: &Path, image_size: Option<(u32, u32)>) -> Result<Camera
         Some(Node::Matrix { data, .. }) => data.clone(),
         Some(_) => {
             return Err(fail(
-                "`distortion_coefficients` must be an !!opencv-matrix".into(),
+                "`distortion_coefficients` must be an opencv-matrix".into(),
             ));
         }
         None => vec![],
@@ -96,8 +97,8 @@ pub fn read_camera(path: &Path, image_size: Option<(u32, u32)>) -> Result<Camera
         }
         other => return Err(fail(format!("unknown distortion_model `{other}`"))),
     };
-    let w = opencv_yaml::number(&doc, "image_width").map_err(fail)?;
-    let h = opencv_yaml::number(&doc, "image_height").map_err(fail)?;
+    let w = opencv_storage::number(&doc, "image_width").map_err(fail)?;
+    let h = opencv_storage::number(&doc, "image_height").map_err(fail)?;
     let (width, height) = match (w, h, image_size) {
         (Some(w), Some(h), given) => {
             let (w, h) = (w as u32, h as u32);
@@ -119,52 +120,52 @@ pub fn read_camera(path: &Path, image_size: Option<(u32, u32)>) -> Result<Camera
     };
     let camera = CameraModel::new(width, height, k[0], k[4], k[2], k[5], distortion)
         .map_err(|e| fail(e.to_string()))?;
-    let rms = opencv_yaml::number(&doc, "avg_reprojection_error").map_err(fail)?;
+    let rms = opencv_storage::number(&doc, "avg_reprojection_error").map_err(fail)?;
     Ok(CameraFile { camera, rms })
 }
 
-/// The camera file text (OpenCV-readable with `cv2.FileStorage`).
-pub fn camera_to_yaml(camera: &CameraModel, extras: &CameraExtras) -> String {
-    let mut out = opencv_yaml::header();
-    opencv_yaml::write_scalar(&mut out, "image_width", &camera.width.to_string());
-    opencv_yaml::write_scalar(&mut out, "image_height", &camera.height.to_string());
+/// The camera file text in `format` (OpenCV-readable with `cv2.FileStorage`).
+pub fn camera_to_text(camera: &CameraModel, extras: &CameraExtras, format: Format) -> String {
+    let mut out = Writer::new(format);
+    out.scalar("image_width", &camera.width.to_string());
+    out.scalar("image_height", &camera.height.to_string());
     let k = camera.k_matrix();
     let kd: Vec<f64> = (0..3)
         .flat_map(|r| (0..3).map(move |c| k[(r, c)]))
         .collect();
-    opencv_yaml::write_matrix(&mut out, "camera_matrix", 3, 3, &kd);
+    out.matrix("camera_matrix", 3, 3, &kd);
     let mut coeffs = camera.distortion.coefficients();
     if coeffs.is_empty() {
         coeffs = vec![0.0; 5];
     }
-    opencv_yaml::write_matrix(
-        &mut out,
-        "distortion_coefficients",
-        1,
-        coeffs.len(),
-        &coeffs,
-    );
+    out.matrix("distortion_coefficients", 1, coeffs.len(), &coeffs);
     let model = match camera.distortion {
         Distortion::KannalaBrandt { .. } => "kannala_brandt",
         _ => "brown_conrady",
     };
-    opencv_yaml::write_scalar(&mut out, "distortion_model", model);
+    out.scalar("distortion_model", model);
     if let Some(rms) = extras.rms {
-        opencv_yaml::write_scalar(&mut out, "avg_reprojection_error", &format!("{rms:.17e}"));
+        out.scalar("avg_reprojection_error", &format!("{rms:.17e}"));
     }
     for (k, v) in &extras.fields {
-        opencv_yaml::write_scalar(&mut out, k, v);
+        out.scalar(k, v);
     }
-    out
+    out.finish()
 }
 
-/// Writes an OpenCV YAML camera file.
+/// The camera file text as YAML.
+pub fn camera_to_yaml(camera: &CameraModel, extras: &CameraExtras) -> String {
+    camera_to_text(camera, extras, Format::Yaml)
+}
+
+/// Writes an OpenCV camera file: XML when the name ends in `.xml`, YAML otherwise.
 pub fn write_camera(
     path: &Path,
     camera: &CameraModel,
     extras: &CameraExtras,
 ) -> Result<(), IoError> {
-    write_bytes(path, camera_to_yaml(camera, extras).as_bytes())
+    let text = camera_to_text(camera, extras, Format::from_path(path));
+    write_bytes(path, text.as_bytes())
 }
 
 #[cfg(test)]
@@ -245,19 +246,21 @@ mod tests {
         ] {
             let c =
                 CameraModel::new(1920, 1080, 1400.123456789, 1401.5, 959.25, 539.75, d).unwrap();
-            let p = dir.path().join("cam.yml");
-            write_camera(
-                &p,
-                &c,
-                &CameraExtras {
-                    rms: Some(0.25),
-                    fields: vec![("note".into(), "x".into())],
-                },
-            )
-            .unwrap();
-            let back = read_camera(&p, None).unwrap();
-            assert_eq!(back.camera, c);
-            assert_eq!(back.rms, Some(0.25));
+            for name in ["cam.yml", "cam.xml"] {
+                let p = dir.path().join(name);
+                write_camera(
+                    &p,
+                    &c,
+                    &CameraExtras {
+                        rms: Some(0.25),
+                        fields: vec![("note".into(), "x".into())],
+                    },
+                )
+                .unwrap();
+                let back = read_camera(&p, None).unwrap();
+                assert_eq!(back.camera, c);
+                assert_eq!(back.rms, Some(0.25));
+            }
         }
     }
 

@@ -1,6 +1,7 @@
-//! OpenCV dictionary YAML, as `cv::aruco::Dictionary::readDictionary/writeDictionary` use:
-//! `nmarkers`, `markersize`, `maxCorrectionBits` and one `marker_N: "0101…"` string of
-//! `markersize²` bits per marker (row-major, 1 = white).
+//! OpenCV dictionary files (written as YAML, read as YAML or XML), as
+//! `cv::aruco::Dictionary::readDictionary/writeDictionary` use: `nmarkers`, `markersize`,
+//! `maxCorrectionBits` and one `marker_N: "0101…"` string of `markersize²` bits per marker
+//! (row-major, 1 = white).
 
 use std::path::Path;
 
@@ -9,15 +10,16 @@ use tagtrail_markers::dictionary::{bits_to_code, code_to_bits};
 
 use crate::IoError;
 use crate::error::{read_text, write_bytes};
-use crate::opencv_yaml::{self, Node};
+use crate::opencv_storage::{self, Node};
+use crate::opencv_yaml;
 
 /// Reads a custom dictionary; its name is the file stem.
 pub fn read_dictionary(path: &Path) -> Result<Dictionary, IoError> {
     let text = read_text(path)?;
     let fail = |m: String| IoError::format(path, m);
-    let doc = opencv_yaml::parse(&text).map_err(fail)?;
+    let doc = opencv_storage::parse(&text).map_err(fail)?;
     let int = |key: &str| -> Result<Option<usize>, IoError> {
-        match opencv_yaml::number(&doc, key).map_err(fail)? {
+        match opencv_storage::number(&doc, key).map_err(fail)? {
             Some(v) if v >= 0.0 && v.fract() == 0.0 => Ok(Some(v as usize)),
             Some(v) => Err(fail(format!(
                 "`{key}` must be a non-negative integer, got {v}"

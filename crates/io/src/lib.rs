@@ -1,7 +1,7 @@
 //! tagtrail's file formats. Every error names the file and what was wrong inside it.
 #![deny(missing_docs)]
 
-/// OpenCV camera files (FileStorage YAML) read and written.
+/// OpenCV camera files (FileStorage YAML or XML) read and written.
 pub mod camera;
 /// OpenCV dictionary YAML (`markersize`, `maxCorrectionBits`, `marker_N`).
 pub mod dictionary;
@@ -11,7 +11,11 @@ pub mod error;
 pub mod image;
 /// Layout files and built-in layout names.
 pub mod layout;
-/// A minimal reader for OpenCV FileStorage YAML.
+/// OpenCV FileStorage files, YAML or XML: one document type, parsing by content.
+pub mod opencv_storage;
+/// A minimal reader and writer for OpenCV FileStorage XML.
+pub mod opencv_xml;
+/// A minimal reader and writer for OpenCV FileStorage YAML.
 pub mod opencv_yaml;
 /// Run traces and ideal paths (e-Yantra files, CSV, JSON, SVG).
 pub mod trace;

@@ -1,33 +1,14 @@
 //! A reader and writer for the subset of OpenCV FileStorage YAML that camera and dictionary
 //! files use: the `%YAML:1.0` header, top-level `key: scalar` pairs and `!!opencv-matrix`
 //! maps (`rows`, `cols`, `dt`, `data: [..]`, the list possibly spanning lines). Anything else
-//! is kept as raw text so unknown fields never break a read.
+//! is kept as raw text so unknown fields never break a read. The XML form is in
+//! [`opencv_xml`](crate::opencv_xml); [`opencv_storage`](crate::opencv_storage) reads either.
 
 use std::collections::BTreeMap;
 use std::fmt::Write;
 
-/// A top-level value.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Node {
-    /// A scalar as written (quotes removed).
-    Scalar(String),
-    /// An `!!opencv-matrix`, row-major.
-    Matrix {
-        /// Rows.
-        rows: usize,
-        /// Columns.
-        cols: usize,
-        /// Element type code (`d`, `f`, `i`, `u`...).
-        dt: String,
-        /// Elements, row-major.
-        data: Vec<f64>,
-    },
-    /// Any other nested structure, as raw text.
-    Other(String),
-}
-
-/// Parsed top-level map, in key order.
-pub type Document = BTreeMap<String, Node>;
+use crate::opencv_storage::parse_number;
+pub use crate::opencv_storage::{Document, Node, number};
 
 /// Parses the text; errors give the line number and what was expected.
 pub fn parse(text: &str) -> Result<Document, String> {
@@ -44,8 +25,7 @@ pub fn parse(text: &str) -> Result<Document, String> {
         .is_some_and(|l| l.trim_start().starts_with("<?xml"))
     {
         return Err(
-            "this is an OpenCV XML file; only the YAML form is read (convert with cv2.FileStorage)"
-                .into(),
+            "this is an OpenCV XML file, not YAML (read it with opencv_storage::parse)".into(),
         );
     }
     while i < lines.len() {
@@ -170,10 +150,7 @@ fn parse_matrix(key: &str, block: &[(usize, &str)]) -> Result<Node, String> {
         .split(',')
         .map(str::trim)
         .filter(|s| !s.is_empty())
-        .map(|s| {
-            s.parse::<f64>()
-                .map_err(|_| format!("`{key}`: `{s}` is not a number"))
-        })
+        .map(|s| parse_number(s).ok_or_else(|| format!("`{key}`: `{s}` is not a number")))
         .collect::<Result<_, _>>()?;
     if data.len() != rows * cols {
         return Err(format!(
@@ -212,18 +189,6 @@ pub fn write_matrix(out: &mut String, key: &str, rows: usize, cols: usize, data:
     );
     let items: Vec<String> = data.iter().map(|v| format!("{v:.17e}")).collect();
     let _ = writeln!(out, "   data: [ {} ]", items.join(", "));
-}
-
-/// A numeric scalar of the document.
-pub fn number(doc: &Document, key: &str) -> Result<Option<f64>, String> {
-    match doc.get(key) {
-        None => Ok(None),
-        Some(Node::Scalar(s)) => s
-            .parse::<f64>()
-            .map(Some)
-            .map_err(|_| format!("`{key}`: `{s}` is not a number")),
-        Some(_) => Err(format!("`{key}`: expected a number")),
-    }
 }
 
 #[cfg(test)]

@@ -1,7 +1,7 @@
 //! `tagtrail calibrate`: a camera from photos or videos of a chessboard, a ChArUco board, a
-//! marker board or the arena itself. Writes an OpenCV YAML camera file and, with `--json`, a
-//! report (K, distortion, RMS, per-view errors, parameter σ, frames used and rejected,
-//! coverage map). See `docs/calibration.md`.
+//! marker board or the arena itself. Writes an OpenCV camera file (YAML, or XML for a `.xml`
+//! name) and, with `--json`, a report (K, distortion, RMS, per-view errors, parameter σ,
+//! frames used and rejected, coverage map). See `docs/calibration.md`.
 //!
 //! Images without a board are reported on stderr and skipped (a calibration set usually has
 //! some); an unreadable file, mixed resolutions, too few or degenerate views are errors that
@@ -91,8 +91,8 @@ struct Common {
     /// Images (PNG/JPEG), image folders or videos (MP4).
     #[arg(required = true, value_name = "IMAGES_OR_VIDEO")]
     inputs: Vec<PathBuf>,
-    /// The camera file to write (OpenCV YAML).
-    #[arg(short, long, value_name = "CAMERA.yml")]
+    /// The camera file to write (OpenCV YAML; XML when the name ends in .xml).
+    #[arg(short, long, value_name = "CAMERA.yml|xml")]
     output: PathBuf,
     /// Also write a JSON report here (`-` for stdout).
     #[arg(long, value_name = "REPORT.json")]

@@ -27,8 +27,8 @@ use tagtrail_video::{FrameSource, Mp4Writer, SourceOptions, VideoDecoder};
 /// Arguments of `tagtrail localize`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Camera file (OpenCV YAML) for this video's resolution.
-    #[arg(long, value_name = "CAMERA.yml")]
+    /// Camera file (OpenCV YAML or XML) for this video's resolution.
+    #[arg(long, value_name = "CAMERA.yml|xml")]
     pub camera: PathBuf,
     #[command(flatten)]
     pub common: Common,

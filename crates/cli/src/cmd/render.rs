@@ -44,8 +44,8 @@ enum Sub {
 /// Options of both forms.
 #[derive(clap::Args)]
 struct Common {
-    /// Replace the scene's camera by an OpenCV camera file (YAML).
-    #[arg(long, value_name = "CAMERA.yml")]
+    /// Replace the scene's camera by an OpenCV camera file (YAML or XML).
+    #[arg(long, value_name = "CAMERA.yml|xml")]
     camera: Option<PathBuf>,
     /// Replace the scene's seed.
     #[arg(long)]

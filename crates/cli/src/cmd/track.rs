@@ -17,14 +17,15 @@ use super::localize::{Common, localize_and_write};
 /// Arguments of `tagtrail track`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Camera file (OpenCV YAML); without it the camera is calibrated from the arena markers.
-    #[arg(long, value_name = "CAMERA.yml")]
+    /// Camera file (OpenCV YAML or XML); without it the camera is calibrated from the arena
+    /// markers.
+    #[arg(long, value_name = "CAMERA.yml|xml")]
     camera: Option<PathBuf>,
     /// Video to calibrate from (default: the input video), e.g. a short pan over the arena.
     #[arg(long, value_name = "FILE", conflicts_with = "camera")]
     calibration_video: Option<PathBuf>,
-    /// Write the calibrated camera here (OpenCV YAML).
-    #[arg(long, value_name = "CAMERA.yml", conflicts_with = "camera")]
+    /// Write the calibrated camera here (OpenCV YAML; XML when the name ends in .xml).
+    #[arg(long, value_name = "CAMERA.yml|xml", conflicts_with = "camera")]
     save_camera: Option<PathBuf>,
     /// Most frames the calibration chooses.
     #[arg(long, default_value_t = 40)]
