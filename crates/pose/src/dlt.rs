@@ -1,7 +1,8 @@
 //! Direct linear transform for a non-planar point set: the 3x4 matrix `[R | t]` (up to
 //! scale) from six or more points, projected back onto a rotation. It is only a start; the
-//! refinement in [`lm`](crate::lm) makes it exact. EPnP would need fewer points to be well
-//! conditioned, but every non-planar target of this project has many points.
+//! refinement in [`lm`](crate::lm) makes it exact. [`solve_pnp`](crate::solve_pnp) starts from
+//! [`epnp`](crate::epnp) instead: four points suffice, and refined, the DLT start never reached
+//! a lower minimum and on flattish noisy sets often a worse one (the pnp tests measure both).
 
 use tagtrail_geometry::Pose;
 use tagtrail_geometry::nalgebra::{DMatrix, Matrix3, Point2, Point3, Translation3, Vector3};

@@ -3,14 +3,16 @@
 //!
 //! ```text
 //! pixels ─ undistort ─┬─ ippe.rs (planar: both solutions) ─┬─ lm.rs (refine on pixels) ─ pnp.rs / square.rs
-//!                     └─ dlt.rs  (3D sets)                 ┘
+//!                     └─ epnp.rs (3D sets)                 ┘
 //! ```
 //! Every solution carries the reprojection error of each point (`reprojection.rs`), so a
 //! caller can see which corner disagrees. Poses are `T_camera_object` (`p_camera = T · p_object`).
 #![deny(missing_docs)]
 
-/// Direct linear transform start for non-planar point sets.
+/// Direct linear transform start for non-planar point sets (6 or more points).
 pub mod dlt;
+/// EPnP start for non-planar point sets (4 or more points).
+pub mod epnp;
 /// Errors of this crate.
 pub mod error;
 /// Infinitesimal plane-based pose estimation (Collins & Bartoli 2014): the two poses of a plane.

@@ -1,5 +1,5 @@
 //! Pose of any point set: undistort the pixels, start from IPPE (coplanar points: both
-//! solutions) or the DLT (3D points), refine each start with Levenberg-Marquardt on the pixel
+//! solutions) or EPnP (3D points), refine each start with Levenberg-Marquardt on the pixel
 //! error through the full lens model, keep the best.
 
 use tagtrail_geometry::nalgebra::{
@@ -8,7 +8,7 @@ use tagtrail_geometry::nalgebra::{
 use tagtrail_geometry::{CameraModel, Pose};
 
 use crate::PoseError;
-use crate::dlt::dlt_pose;
+use crate::epnp::epnp_pose;
 use crate::ippe::planar_poses;
 use crate::lm::{RefineConfig, refine_pose};
 use crate::reprojection::{reprojection_errors, rms};
@@ -33,6 +33,9 @@ pub struct PnpSolution {
 /// Object points whose spread normal to their best plane is below this fraction of their size
 /// are treated as coplanar.
 const PLANARITY: f64 = 1e-6;
+
+/// Below this flatness a non-planar set is also refined from the two poses of its best plane.
+const NEAR_PLANAR: f64 = 0.5;
 
 pub(crate) fn check_inputs(
     camera: &CameraModel,
@@ -152,8 +155,7 @@ pub fn solve_planar_both(
     Ok([first, second])
 }
 
-/// The pose of `object` seen at pixels `image` (distortion included): coplanar sets need 4
-/// points, others 6.
+/// The pose of `object` seen at pixels `image` (distortion included), from 4 or more points.
 pub fn solve_pnp(
     camera: &CameraModel,
     object: &[Point3<f64>],
@@ -174,8 +176,20 @@ pub fn solve_pnp(
         let [best, _] = solve_planar_both(camera, object, image)?;
         return Ok(best);
     }
-    let start = dlt_pose(object, &normalized)?;
-    finish(camera, &start, object, image)
+    // No DLT start: refined, it never reached a lower minimum than EPnP's in 1200 noisy sets
+    // of 6-30 points, and fell into worse ones or behind the camera on flattish sets
+    // (tests::noisy_sets_refine_at_least_as_well_as_from_the_dlt).
+    let mut best = finish(camera, &epnp_pose(object, &normalized)?, object, image)?;
+    // A flattish set keeps, under noise, some of a plane's two-fold ambiguity, and EPnP may
+    // start in the wrong basin: with 5 points, σ 1 px, ±1 cm over 0.6 m, the two IPPE poses of
+    // the best-fit plane refined to a lower minimum in 22 of 400 sets (1 of 400 at ±10 cm).
+    if flatness < NEAR_PLANAR
+        && let Ok([planar, _]) = solve_planar_both(camera, object, image)
+        && planar.rms < best.rms
+    {
+        best = planar;
+    }
+    Ok(best)
 }
 
 #[cfg(test)]
@@ -259,5 +273,165 @@ mod tests {
             Err(PoseError::NotFinite { index: 2 })
         ));
         assert!(solve_pnp(&cam, &obj4, &[Point2::new(1.0, 1.0); 4]).is_err());
+    }
+
+    /// A random pose and cloud (`depth`: the cloud's half thickness, metres, across a
+    /// 0.6 m square) seen inside the image, pixels with Gaussian noise `sigma`.
+    fn noisy_scene(
+        rng: &mut Rng,
+        cam: &CameraModel,
+        n: usize,
+        depth: f64,
+        sigma: f64,
+    ) -> (Pose, Vec<Point3<f64>>, Vec<Point2<f64>>) {
+        loop {
+            let truth = from_rvec_tvec(
+                &Vector3::new(
+                    rng.range(-0.6, 0.6),
+                    rng.range(-0.6, 0.6),
+                    rng.range(-3.0, 3.0),
+                ),
+                &Vector3::new(
+                    rng.range(-0.3, 0.3),
+                    rng.range(-0.2, 0.2),
+                    rng.range(1.0, 3.0),
+                ),
+            );
+            let obj: Vec<Point3<f64>> = (0..n)
+                .map(|_| {
+                    Point3::new(
+                        rng.range(-0.3, 0.3),
+                        rng.range(-0.3, 0.3),
+                        rng.range(-depth, depth),
+                    )
+                })
+                .collect();
+            let img: Option<Vec<Point2<f64>>> = obj
+                .iter()
+                .map(|p| {
+                    let q = cam.project(&(truth * p))?;
+                    let inside = q.x > 0.0 && q.y > 0.0 && q.x < 1280.0 && q.y < 720.0;
+                    inside.then(|| {
+                        Point2::new(q.x + sigma * rng.normal(), q.y + sigma * rng.normal())
+                    })
+                })
+                .collect();
+            if let Some(img) = img {
+                return (truth, obj, img);
+            }
+        }
+    }
+
+    #[test]
+    fn four_and_five_non_planar_points_are_enough() {
+        let cam = camera();
+        let mut rng = Rng::new(21);
+        for n in [4usize, 5] {
+            for trial in 0..100 {
+                let (truth, obj, img) = noisy_scene(&mut rng, &cam, n, 0.2, 0.0);
+                let sol = solve_pnp(&cam, &obj, &img).unwrap();
+                let dt = (sol.t_camera_object.translation.vector - truth.translation.vector).norm();
+                let dr = sol.t_camera_object.rotation.angle_to(&truth.rotation);
+                assert!(
+                    dt < 1e-8 && dr < 1e-8,
+                    "n {n} trial {trial}: dt {dt} dr {dr}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn noisy_sets_refine_at_least_as_well_as_from_the_dlt() {
+        use crate::dlt::dlt_pose;
+        let cam = camera();
+        let mut rng = Rng::new(99);
+        // (points, half thickness m, pixel noise σ)
+        for (n, depth, sigma) in [
+            (6usize, 0.3, 0.5),
+            (10, 0.3, 0.5),
+            (30, 0.3, 1.0),
+            (6, 0.02, 0.5),
+            (12, 0.003, 0.5),
+            (12, 3e-4, 0.5),
+        ] {
+            let trials = 200;
+            let (mut sum_sol, mut worst_sol, mut sum_e, mut sum_d) = (0.0, 0.0f64, 0.0, 0.0);
+            let (mut dlt_failed, mut dlt_worse) = (0, 0);
+            for _ in 0..trials {
+                let (truth, obj, img) = noisy_scene(&mut rng, &cam, n, depth, sigma);
+                let err = |s: &PnpSolution| s.t_camera_object.rotation.angle_to(&truth.rotation);
+                let sol = solve_pnp(&cam, &obj, &img).unwrap();
+                // Never worse than refining from the truth itself (so a large error is the
+                // data's own ambiguity: a flattish noisy set can prefer the mirror pose).
+                let oracle = finish(&cam, &truth, &obj, &img).unwrap();
+                assert!(
+                    sol.rms <= oracle.rms * (1.0 + 1e-6),
+                    "n {n} depth {depth}: {} > {}",
+                    sol.rms,
+                    oracle.rms
+                );
+                sum_sol += err(&sol);
+                worst_sol = worst_sol.max(err(&sol));
+                let normalized = check_inputs(&cam, &obj, &img).unwrap();
+                let e = finish(&cam, &epnp_pose(&obj, &normalized).unwrap(), &obj, &img).unwrap();
+                let Ok(d) = dlt_pose(&obj, &normalized).and_then(|s| finish(&cam, &s, &obj, &img))
+                else {
+                    dlt_failed += 1;
+                    continue;
+                };
+                // The same cost from both starts: EPnP's minimum is never the worse one.
+                assert!(
+                    e.rms <= d.rms * (1.0 + 1e-6),
+                    "n {n} depth {depth}: {} > {}",
+                    e.rms,
+                    d.rms
+                );
+                if d.rms > e.rms * (1.0 + 1e-6) {
+                    dlt_worse += 1;
+                }
+                sum_e += err(&e);
+                sum_d += err(&d);
+            }
+            let ok = trials - dlt_failed;
+            eprintln!(
+                "n {n}, depth ±{depth} m, σ {sigma} px, {trials} poses: solve_pnp mean rotation error {:.2e} rad (worst {worst_sol:.2e}); over the {ok} the DLT start refined: from EPnP {:.2e}, from the DLT {:.2e} ({dlt_worse} worse minima)",
+                sum_sol / trials as f64,
+                sum_e / ok as f64,
+                sum_d / ok as f64,
+            );
+        }
+    }
+
+    #[test]
+    fn near_planar_noisy_sets_do_not_blow_up() {
+        // As good as treating the points as a plane (both IPPE starts, same refinement) and as
+        // refining from the truth: a large error is then the flat set's mirror ambiguity.
+        let cam = camera();
+        let mut rng = Rng::new(7);
+        for depth in [1e-3, 1e-4, 1e-5] {
+            let (mut mirrored, mut sum) = (0, 0.0);
+            for _ in 0..200 {
+                let (truth, obj, img) = noisy_scene(&mut rng, &cam, 8, depth, 1.0);
+                let e = solve_pnp(&cam, &obj, &img).unwrap();
+                let [p, _] = solve_planar_both(&cam, &obj, &img).unwrap();
+                let oracle = finish(&cam, &truth, &obj, &img).unwrap();
+                let best = p.rms.min(oracle.rms);
+                assert!(
+                    e.rms <= best * (1.0 + 1e-6),
+                    "depth {depth}: {} > {best}",
+                    e.rms
+                );
+                let err = e.t_camera_object.rotation.angle_to(&truth.rotation);
+                if err > 0.05 {
+                    mirrored += 1;
+                } else {
+                    sum += err;
+                }
+            }
+            eprintln!(
+                "near-planar n 8, depth ±{depth} m, σ 1 px, 200 poses: mean rotation error {:.2e} rad, {mirrored} mirror poses (lower cost than the truth's)",
+                sum / (200 - mirrored) as f64
+            );
+        }
     }
 }
