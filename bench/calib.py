@@ -53,8 +53,10 @@ def tagtrail(binary, paths, cols, rows, square, out, extra=()):
 
 def model_difference(k_true, d_true, k_est, d_est, size, step=16):
     """Largest pixel distance over a grid of the image between where the true and the
-    estimated camera put the same ray."""
-    xs, ys = np.meshgrid(np.arange(0, size[0], step), np.arange(0, size[1], step))
+    estimated camera put the same ray. The grid has a point every `step` px and on the last
+    row and column (pixel w-1, h-1), so it reaches all four image corners."""
+    grid = lambda n: np.unique(np.r_[np.arange(0, n, step), n - 1])
+    xs, ys = np.meshgrid(grid(size[0]), grid(size[1]))
     q = np.stack([xs.ravel(), ys.ravel()], 1).astype(np.float64).reshape(-1, 1, 2)
     crit = (cv2.TERM_CRITERIA_COUNT + cv2.TERM_CRITERIA_EPS, 100, 1e-12)
     rays = cv2.undistortPoints(q, k_true, d_true, R=None, P=None, criteria=crit).reshape(-1, 2)

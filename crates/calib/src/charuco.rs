@@ -31,6 +31,14 @@ pub struct CharucoConfig {
     /// predicted corner to the nearest corner of an adjacent marker (default 0.5: the marker
     /// corners, which lie on the window's diagonals, then stay outside it).
     pub window_fraction: f64,
+    /// OpenCV's window instead (`CharucoDetector`, and `interpolateCornersCharuco` before it):
+    /// half window `min(10, ⌊d − 2⌋)` (at least 1) for the distance `d` to the nearest marker
+    /// corner, ignoring `window_fraction` and `subpix.half_window`. With
+    /// [`CharucoConfig::opencv`] (no pre-smoothing) the corners are OpenCV 5.1's to
+    /// 0.013 px (mean) on its ChArUco tutorial photos, for comparisons with OpenCV's
+    /// calibrations (default false).
+    #[serde(default)]
+    pub opencv_window: bool,
 }
 
 impl Default for CharucoConfig {
@@ -42,6 +50,21 @@ impl Default for CharucoConfig {
                 ..SubpixConfig::default()
             },
             window_fraction: 0.5,
+            opencv_window: false,
+        }
+    }
+}
+
+impl CharucoConfig {
+    /// OpenCV's refinement: its window rule ([`CharucoConfig::opencv_window`]) and no
+    /// pre-smoothing; iterated to convergence (OpenCV stops at 0.1 px movement, which leaves
+    /// its corners dependent on its marker corners; converged, they match its output better:
+    /// 0.013 against 0.019 px mean on the tutorial photos).
+    pub fn opencv() -> Self {
+        CharucoConfig {
+            subpix: SubpixConfig::default(),
+            opencv_window: true,
+            ..CharucoConfig::default()
         }
     }
 }
@@ -128,13 +151,19 @@ pub fn interpolate_corners(
             .iter()
             .map(|d| (d - q).norm())
             .fold(f64::INFINITY, f64::min);
-        let half = config
-            .subpix
-            .half_window
-            .min((config.window_fraction * nearest).floor() as usize);
-        if half < 2 {
-            continue;
-        }
+        let half = if config.opencv_window {
+            // OpenCV: int(minDist - 2), 0 -> 1, capped at 10.
+            ((nearest - 2.0).max(0.0) as usize).clamp(1, 10)
+        } else {
+            let half = config
+                .subpix
+                .half_window
+                .min((config.window_fraction * nearest).floor() as usize);
+            if half < 2 {
+                continue;
+            }
+            half
+        };
         let mut c = [q];
         refine_corners(
             img,

@@ -1,11 +1,17 @@
 //! ChArUco calibration of OpenCV's four tutorial views (`charuco_calibration/img_00..03.jpg`,
-//! 5x7 squares of 40 mm, 20 mm DICT_6X6_250 markers) against the camera OpenCV's tutorial
-//! published from them (`params/tutorial_camera_charuco.yml`, RMS 0.182 px). The issue's target
-//! is 2%, which we do not meet: four views determine the focal length only to σ ≈ 2.6-2.8%
-//! (13 px) and the principal point's y to 9 px, so corner differences of 0.04-0.1 px between
-//! detectors move the result by several percent (OpenCV 5.1's own corners give fx 457.3, 1.06%
-//! from the file; ours, which fit better, 473.5). Asserted: every corner is found, the fit is
-//! at least as good as the published one, and the published camera lies within 3σ of ours.
+//! 5x7 squares of 40 mm, 20 mm DICT_6X6_250 markers, current pattern) against the camera
+//! OpenCV's tutorial published from them (`params/tutorial_camera_charuco.yml`, flags 0, RMS
+//! 0.182 px). Four views determine the focal length only to σ ≈ 2.4% and cy to 7 px, and on
+//! these views the result moves by about 4% of fx per 0.1 px of systematic corner difference.
+//! OpenCV 5.1 on the same views (`bench/charuco_tutorial.py`): CharucoDetector + calibrateCamera
+//! gives fx 457.29 fy 461.32 cx 317.22 cy 275.61 (1.06, 1.00, 0.15, 0.77% from the file), the
+//! tutorial's own pipeline (marker calibration, then interpolation with that camera) 0.63,
+//! 0.77, 0.08, 0.28%. Our default corners (smoothed, smaller window; more accurate on renders,
+//! `tests/charuco_render.rs`) lie 0.093 px (mean) from OpenCV's and give 4.6%; cv2.calibrateCamera
+//! on our corners gives our camera to 0.01 px, so the gap is the corners, not the solver.
+//! `CharucoConfig::opencv()` reproduces OpenCV's corners (0.013 px mean) and the 2% target.
+//! Asserted: every corner is found; the default fit is at least as good as the published one
+//! with the published camera within 3σ; the OpenCV mode within 2% of the published camera.
 
 mod common;
 
@@ -26,11 +32,16 @@ square = 0.04
 marker = 0.02
 "#;
 
-#[test]
-fn four_tutorial_views_match_the_published_camera() {
-    let Some(dir) = common::data_dir("opencv-aruco-tutorial") else {
-        return;
-    };
+/// OpenCV 5.1 on the same four views (CharucoDetector, calibrateCamera flags 0):
+/// `bench/charuco_tutorial.py`.
+const OPENCV: [(&str, f64); 4] = [
+    ("fx", 457.29),
+    ("fy", 461.32),
+    ("cx", 317.22),
+    ("cy", 275.61),
+];
+
+fn tutorial_views(dir: &std::path::Path, config: &CharucoConfig) -> Vec<View> {
     let layout = Layout::from_toml_str(BOARD).unwrap();
     let spec = layout.charuco.clone().unwrap();
     let detector = Detector::new(
@@ -49,7 +60,7 @@ fn four_tutorial_views_match_the_published_camera() {
                 corners: d.corners,
             })
             .collect();
-        let corners = interpolate_corners(&img, &spec, &markers, &CharucoConfig::default());
+        let corners = interpolate_corners(&img, &spec, &markers, config);
         println!(
             "{}: {} markers, {} ChArUco corners",
             p.display(),
@@ -68,12 +79,25 @@ fn four_tutorial_views_match_the_published_camera() {
         views.iter().all(|v| v.points.len() == 24),
         "all 24 ChArUco corners in every view"
     );
-    let c = calibrate(views, &CalibConfig::default()).unwrap();
-    let reference = tagtrail_io::camera::read_camera(
+    views
+}
+
+fn published(dir: &std::path::Path) -> tagtrail_io::camera::CameraFile {
+    tagtrail_io::camera::read_camera(
         &dir.join("params/tutorial_camera_charuco.yml"),
         Some((640, 480)),
     )
-    .unwrap();
+    .unwrap()
+}
+
+#[test]
+fn four_tutorial_views_match_the_published_camera() {
+    let Some(dir) = common::data_dir("opencv-aruco-tutorial") else {
+        return;
+    };
+    let views = tutorial_views(&dir, &CharucoConfig::default());
+    let c = calibrate(views, &CalibConfig::default()).unwrap();
+    let reference = published(&dir);
     let r = reference.camera;
     let k = c.camera;
     println!(
@@ -118,11 +142,47 @@ fn four_tutorial_views_match_the_published_camera() {
     ] {
         let rel = (a - b).abs() / b;
         let sigma = c.sigmas.iter().find(|s| s.name == name).unwrap().sigma;
+        let cv = OPENCV.iter().find(|(n, _)| *n == name).unwrap().1;
         println!(
-            "{name}: {:.2}% from the reference ({:.2}σ)",
+            "{name}: {:.2}% from the reference ({:.2}σ); OpenCV 5.1 on the same views {:.2}% (not met by the default corners: see the module doc)",
             rel * 100.0,
-            (a - b).abs() / sigma
+            (a - b).abs() / sigma,
+            (cv - b).abs() / b * 100.0
         );
         assert!((a - b).abs() < 3.0 * sigma, "{name} {a} vs {b} (σ {sigma})");
+    }
+}
+
+/// OpenCV's ChArUco refinement (`CharucoConfig::opencv`) reproduces OpenCV's calibration of the
+/// four views, and so the published camera to 2%.
+#[test]
+fn opencv_mode_matches_the_published_camera_to_two_percent() {
+    let Some(dir) = common::data_dir("opencv-aruco-tutorial") else {
+        return;
+    };
+    let views = tutorial_views(&dir, &CharucoConfig::opencv());
+    let c = calibrate(views, &CalibConfig::default()).unwrap();
+    let r = published(&dir).camera;
+    let k = c.camera;
+    println!(
+        "OpenCV mode: fx {:.2} fy {:.2} cx {:.2} cy {:.2} rms {:.4}",
+        k.fx, k.fy, k.cx, k.cy, c.rms
+    );
+    for (name, a, b) in [
+        ("fx", k.fx, r.fx),
+        ("fy", k.fy, r.fy),
+        ("cx", k.cx, r.cx),
+        ("cy", k.cy, r.cy),
+    ] {
+        let cv = OPENCV.iter().find(|(n, _)| *n == name).unwrap().1;
+        let rel = (a - b).abs() / b;
+        println!(
+            "{name}: {:.2}% from the reference (OpenCV 5.1: {:.2}%); {:.2}% from OpenCV 5.1",
+            rel * 100.0,
+            (cv - b).abs() / b * 100.0,
+            (a - cv).abs() / cv * 100.0
+        );
+        assert!(rel <= 0.02, "{name} {a} vs {b}: {:.2}%", rel * 100.0);
+        assert!((a - cv).abs() / cv <= 0.01, "{name} {a} vs OpenCV {cv}");
     }
 }

@@ -1,9 +1,10 @@
 //! Calibration of 20 rendered chessboard views through a known distorted camera. Targets
 //! (issue): focal error ≤ 0.01%, principal point ≤ 0.3 px, and the largest difference between
 //! the true and the estimated model over the image at most half of OpenCV's on the same images
-//! (0.1461 px for this set, seed 8, with OpenCV 5.1's findChessboardCorners +
+//! (0.1512 px for this set, seed 8, with OpenCV 5.1's findChessboardCorners +
 //! cornerSubPix(11x11) + calibrateCamera: `bash bench/calib.sh`; seeds 7, 9, 10 give ratios
-//! 0.51, 0.49, 0.16 there).
+//! 0.51, 0.49, 0.15 there). The grid reaches the last row and column of the image (before
+//! December 2026 it stopped 15 px short of the right and bottom edges: OpenCV 0.1461 here).
 
 mod common;
 
@@ -82,5 +83,5 @@ fn twenty_rendered_views() {
     }
     assert!(fx_err <= 1e-4 && fy_err <= 1e-4, "focal error over 0.01%");
     assert!(pp_err <= 0.3, "principal point error {pp_err}");
-    assert!(diff <= 0.5 * 0.1461, "model difference {diff}");
+    assert!(diff <= 0.5 * 0.1512, "model difference {diff}");
 }

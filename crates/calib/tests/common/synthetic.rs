@@ -163,15 +163,22 @@ pub fn render_with(
     r.render().unwrap().image
 }
 
-/// Largest pixel distance, over a 16 px grid of the image, between where the true camera and
-/// `est` put the same ray.
+/// Largest pixel distance, over a 16 px grid of the image that includes the last row and
+/// column (so all four image corners), between where the true camera and `est` put the same
+/// ray.
 pub fn max_model_difference(truth: &CameraModel, est: &CameraModel) -> f64 {
+    let grid = |n: u32| {
+        let last = n as f64 - 1.0;
+        let mut v: Vec<f64> = (0..)
+            .map(|i| i as f64 * 16.0)
+            .take_while(|&x| x < last)
+            .collect();
+        v.push(last);
+        v
+    };
     let mut worst: f64 = 0.0;
-    let (w, h) = (truth.width as f64, truth.height as f64);
-    let mut y = 0.0;
-    while y <= h - 1.0 {
-        let mut x = 0.0;
-        while x <= w - 1.0 {
+    for &y in &grid(truth.height) {
+        for &x in &grid(truth.width) {
             let q = tagtrail_geometry::nalgebra::Point2::new(x, y);
             if let Some(ray) = truth.unproject(&q)
                 && let Some(q2) = est.project(&Point3::from(ray))
@@ -180,9 +187,7 @@ pub fn max_model_difference(truth: &CameraModel, est: &CameraModel) -> f64 {
             } else {
                 return f64::INFINITY;
             }
-            x += 16.0;
         }
-        y += 16.0;
     }
     worst
 }

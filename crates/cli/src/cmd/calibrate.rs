@@ -82,6 +82,11 @@ struct LayoutArgs {
     /// ChArUco: adjacent markers needed per corner (1 or 2).
     #[arg(long, default_value_t = 2)]
     min_markers: usize,
+    /// ChArUco: refine corners as OpenCV's CharucoDetector does (half window min(10, d - 2) px
+    /// for the distance d to the nearest marker corner, no pre-smoothing). Reproduces
+    /// OpenCV's corners.
+    #[arg(long)]
+    opencv_window: bool,
     #[command(flatten)]
     common: Common,
 }
@@ -230,7 +235,11 @@ fn layout_target(a: LayoutArgs, kind: Kind) -> Result<i32> {
             }
             let cfg = CharucoConfig {
                 min_markers: a.min_markers,
-                ..Default::default()
+                ..if a.opencv_window {
+                    CharucoConfig::opencv()
+                } else {
+                    CharucoConfig::default()
+                }
             };
             let observe = |p: &Picture| -> Result<Option<Vec<Correspondence>>> {
                 let c = interpolate_corners(&p.image, &spec, &detect(&p.image), &cfg);
