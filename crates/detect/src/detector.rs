@@ -56,6 +56,24 @@ pub struct DetectionReport {
     pub quads: usize,
 }
 
+/// What a targeted search looks for (see [`Detector::detect_wanted`]).
+pub struct Wanted<'a> {
+    /// Whether marker `(dictionary, id)` is wanted.
+    pub accept: &'a dyn Fn(usize, usize) -> bool,
+    /// Stop after the threshold pass that has found this many.
+    pub enough: usize,
+    /// The smallest side the wanted markers can have in this image, pixels (0 if unknown):
+    /// the segmentation is downscaled so that they stay at least 20 px there, and decoding
+    /// and refinement are at full resolution as always.
+    pub min_side_px: f64,
+}
+
+/// Side a marker keeps in a downscaled segmentation of a targeted search, pixels: its
+/// contour still gives a quad within the refinement's reach.
+const MIN_SEGMENTED_SIDE_PX: f64 = 20.0;
+/// Largest segmentation downscale of a targeted search.
+const MAX_WANTED_DOWNSCALE: usize = 4;
+
 /// A configured detector for a set of dictionaries.
 #[derive(Debug, Clone)]
 pub struct Detector {
@@ -97,9 +115,39 @@ impl Detector {
         self.detect_at_scale(img, factor)
     }
 
+    /// Detects only the markers `wanted.accept` accepts: every quad is still read, but the
+    /// others are neither refined nor reported, which is most of the cost when a few markers
+    /// are looked for among many (a robot among the arena's markers). The threshold passes
+    /// stop once `wanted.enough` markers are found (later passes only add markers), and
+    /// markers known to be large are segmented downscaled (see [`Wanted::min_side_px`]).
+    pub fn detect_wanted(&self, img: &GrayImage, wanted: &Wanted) -> Vec<Detection> {
+        let by_size = (wanted.min_side_px / MIN_SEGMENTED_SIDE_PX).floor();
+        let by_size = if by_size.is_finite() {
+            (by_size as usize).clamp(1, MAX_WANTED_DOWNSCALE)
+        } else {
+            1
+        };
+        let factor = self
+            .config
+            .downscale_for(img.width(), img.height())
+            .max(by_size);
+        self.detect_filtered(img, factor, wanted.accept, wanted.enough)
+            .detections
+    }
+
     /// As [`Detector::detect_report`] with the segmentation downscale `factor` given: a
     /// region cut from a larger frame is segmented as the whole frame would be.
     pub(crate) fn detect_at_scale(&self, img: &GrayImage, factor: usize) -> DetectionReport {
+        self.detect_filtered(img, factor, &|_, _| true, usize::MAX)
+    }
+
+    fn detect_filtered(
+        &self,
+        img: &GrayImage,
+        factor: usize,
+        wanted: &dyn Fn(usize, usize) -> bool,
+        enough: usize,
+    ) -> DetectionReport {
         let mut report = DetectionReport::default();
         let cfg = &self.config;
         if img.width() < 8 || img.height() < 8 {
@@ -160,8 +208,11 @@ impl Detector {
                         continue; // found in an earlier pass
                     }
                     // 4. Decode, 5. refine (and re-read on the refined corners).
-                    self.decode_and_refine(img, &quad, &mut report);
+                    self.decode_and_refine(img, &quad, wanted, &mut report);
                 }
+            }
+            if report.detections.len() >= enough {
+                break;
             }
         }
         report.detections.sort_by_key(|d| (d.dictionary, d.id));
@@ -172,6 +223,7 @@ impl Detector {
         &self,
         img: &GrayImage,
         quad: &[Point2<f64>; 4],
+        wanted: &dyn Fn(usize, usize) -> bool,
         report: &mut DetectionReport,
     ) {
         let cfg = &self.config;
@@ -202,6 +254,9 @@ impl Detector {
                 return;
             }
         };
+        if !wanted(decoded.dictionary, decoded.id) {
+            return;
+        }
         let quad = &base;
         let cells = self.dictionaries[decoded.dictionary].marker_size() + 2 * border;
         let mut corners = *quad;
@@ -266,6 +321,67 @@ impl Detector {
 }
 
 impl Detector {
+    /// Re-reads a marker known to be near `expected` (its corners TL, TR, BR, BL, e.g.
+    /// projected by a known camera pose): the corners are moved to the edges from there and
+    /// must read marker `id` of dictionary `dictionary` in that orientation, with a pattern that
+    /// does not contradict it. No segmentation, so it costs a fraction of a search; `None`
+    /// when the marker is not there (moved more than a few pixels, occluded, out of view):
+    /// then search with [`Detector::detect`].
+    ///
+    /// `precise` fits the edge model as detection does (when the config refines); otherwise
+    /// each side snaps to the steepest rise of its mean profile, a few hundredths to a tenth
+    /// of a pixel and a tenth of the cost: enough to check a known pose, not to measure with.
+    pub fn reread(
+        &self,
+        img: &GrayImage,
+        dictionary: usize,
+        id: usize,
+        expected: &[Point2<f64>; 4],
+        precise: bool,
+    ) -> Option<Detection> {
+        let cfg = &self.config;
+        let dict = self.dictionaries.get(dictionary)?;
+        // The edge bands reach a few pixels beyond the corners; a marker cut by the image
+        // border is not re-read (as the search rejects it).
+        let margin = cfg.quad.min_border_distance_px.max(1.0) + 2.0;
+        let (w, h) = (img.width() as f64, img.height() as f64);
+        if !expected.iter().all(|p| {
+            p.x >= margin && p.y >= margin && p.x <= w - 1.0 - margin && p.y <= h - 1.0 - margin
+        }) {
+            return None;
+        }
+        let cells = dict.marker_size() + 2;
+        let (corners, refined) = if precise && cfg.refine.enabled {
+            (refine_corners(img, expected, cells, &cfg.refine)?, true)
+        } else {
+            (snap_quad(img, expected, cells)?, false)
+        };
+        let d = decode(img, &corners, std::slice::from_ref(dict), 1, &cfg.decode).ok()?;
+        if d.id != id || d.rotation != 0 {
+            return None;
+        }
+        let pattern = check_pattern(img, &corners, cells).unwrap_or(PatternCheck {
+            judged: 0,
+            wrong: 0,
+        });
+        // Unlike a search (see `DecodeFailure::Unverified`), reading the one expected code in
+        // the expected orientation exactly where it should be is evidence enough without the
+        // pattern check, which small markers do not allow.
+        if pattern.contradicts() {
+            return None;
+        }
+        Some(Detection {
+            pattern,
+            dictionary,
+            id,
+            corners,
+            hamming: d.hamming,
+            inverted: d.inverted,
+            margin: d.margin,
+            refined,
+        })
+    }
+
     /// Snaps the quad's sides to their edges for each marker size in use and decodes again.
     fn snap_then_decode(
         &self,

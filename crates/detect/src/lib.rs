@@ -29,6 +29,6 @@ pub mod tracker;
 pub mod verify;
 
 pub use config::DetectConfig;
-pub use detector::{Detection, DetectionReport, Detector, Rejected};
+pub use detector::{Detection, DetectionReport, Detector, Rejected, Wanted};
 pub use error::DetectError;
 pub use tracker::{TrackedFrame, Tracker, TrackerConfig};

@@ -259,9 +259,11 @@ fn coarse_edge_offset(
 /// `σ·(G(a) − G(b))` with `a = (s+½)/σ`, `b = (s−½)/σ` and `G(z) = z·Φ(z) + φ(z)`. Returns
 /// `(R, ∂R/∂s, ∂R/∂σ)`; the last two are `Φ(a) − Φ(b)` and `φ(a) − φ(b)`. Unlike a logistic,
 /// this fits an axis-aligned sharp edge (one intermediate pixel per row) without bias.
-fn ramp(s: f64, sigma: f64) -> (f64, f64, f64) {
-    let a = (s + 0.5) / sigma;
-    let b = (s - 0.5) / sigma;
+/// `inv_sigma` is `1/σ` (one division per fit evaluation rather than two per sample).
+#[inline]
+fn ramp(s: f64, sigma: f64, inv_sigma: f64) -> (f64, f64, f64) {
+    let a = (s + 0.5) * inv_sigma;
+    let b = (s - 0.5) * inv_sigma;
     let (ca, pa) = norm_cdf_pdf(a);
     let (cb, pb) = norm_cdf_pdf(b);
     let g = |z: f64, c: f64, p: f64| z * c + p;
@@ -297,31 +299,57 @@ fn fit_edge_model(
     r_out: f64,
 ) -> Option<(f64, f64)> {
     let mut vals: Vec<f64> = samples.iter().map(|s| s.1).collect();
-    vals.sort_by(f64::total_cmp);
-    let lo = vals[vals.len() / 10];
-    let hi = vals[vals.len() * 9 / 10];
+    let n = vals.len();
+    let lo = *vals.select_nth_unstable_by(n / 10, f64::total_cmp).1;
+    let hi = *vals.select_nth_unstable_by(n * 9 / 10, f64::total_cmp).1;
     if hi - lo < 10.0 {
         return None;
     }
     // x = [φ, ρ, B, C, σ]
     let mut x = Vector5::new(phi0, 0.0, lo, hi - lo, 0.5);
-    // One pass gives the cost and the normal equations at x.
+    // One pass gives the cost and the normal equations at x. J's third entry is 1, and JᵀJ
+    // is summed on its upper triangle only: this loop is most of the refinement's time.
     let eval = |x: &Vector5<f64>| -> (f64, Matrix5<f64>, Vector5<f64>) {
-        let n = Vector2::new(x[0].cos(), x[0].sin());
-        let dn = Vector2::new(-x[0].sin(), x[0].cos());
-        let mut jtj = Matrix5::<f64>::zeros();
+        let (sin, cos) = x[0].sin_cos();
+        let inv_sigma = 1.0 / x[4];
+        let mut u = [0.0f64; 15];
         let mut jtr = Vector5::<f64>::zeros();
         let mut cost = 0.0;
         for (p, v) in samples {
-            let sd = n.dot(&p.coords) - x[1];
-            let (r, dr_ds, dr_dsigma) = ramp(sd, x[4]);
+            let (px, py) = (p.x, p.y);
+            let sd = cos * px + sin * py - x[1];
+            let (r, dr_ds, dr_dsigma) = ramp(sd, x[4], inv_sigma);
             let res = x[2] + x[3] * r - v;
             let g = x[3] * dr_ds;
-            let j = Vector5::new(g * dn.dot(&p.coords), -g, 1.0, r, x[3] * dr_dsigma);
-            jtj += j * j.transpose();
-            jtr += j * res;
+            let j = [g * (cos * py - sin * px), -g, 1.0, r, x[3] * dr_dsigma];
+            u[0] += j[0] * j[0];
+            u[1] += j[0] * j[1];
+            u[2] += j[0];
+            u[3] += j[0] * j[3];
+            u[4] += j[0] * j[4];
+            u[5] += j[1] * j[1];
+            u[6] += j[1];
+            u[7] += j[1] * j[3];
+            u[8] += j[1] * j[4];
+            u[9] += 1.0;
+            u[10] += j[3];
+            u[11] += j[3] * j[4];
+            u[12] += j[3] * j[3];
+            u[13] += j[4] * j[4];
+            u[14] += j[4];
+            for k in 0..5 {
+                jtr[k] += j[k] * res;
+            }
             cost += res * res;
         }
+        #[rustfmt::skip]
+        let jtj = Matrix5::new(
+            u[0], u[1], u[2], u[3], u[4],
+            u[1], u[5], u[6], u[7], u[8],
+            u[2], u[6], u[9], u[10], u[14],
+            u[3], u[7], u[10], u[12], u[11],
+            u[4], u[8], u[14], u[11], u[13],
+        );
         (cost, jtj, jtr)
     };
     let (mut cost, mut jtj, mut jtr) = eval(&x);
@@ -340,7 +368,10 @@ fn fit_edge_model(
         xn[3] = xn[3].clamp(1.0, 2.0 * (hi - lo) + 20.0);
         let (cn, jn, rn) = eval(&xn);
         if cn < cost {
-            let small = step[1].abs() < 1e-3 && step[0].abs() < 1e-5;
+            // Near the minimum each step squares the error: once a step moves the line by
+            // under 0.005 px (and turns it by under 5e-5 rad, 0.001 px at 20 px from the
+            // middle), what is left is far below that.
+            let small = step[1].abs() < 5e-3 && step[0].abs() < 5e-5;
             x = xn;
             (cost, jtj, jtr) = (cn, jn, rn);
             lambda = (lambda * 0.3).max(1e-9);

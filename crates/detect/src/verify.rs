@@ -75,6 +75,7 @@ pub fn check_pattern(img: &GrayImage, quad: &[Point2<f64>; 4], m: usize) -> Opti
             wrong: 0,
         });
     }
+    let guard2 = guard * guard;
     let (w, h) = (img.width() as i64, img.height() as i64);
     let x0 = quad.iter().map(|p| p.x).fold(f64::MAX, f64::min).floor() as i64;
     let x1 = quad.iter().map(|p| p.x).fold(f64::MIN, f64::max).ceil() as i64;
@@ -108,7 +109,7 @@ pub fn check_pattern(img: &GrayImage, quad: &[Point2<f64>; 4], m: usize) -> Opti
             }
             // Diagonal neighbours matter at the corners of cells.
             let corner = |dr: i64, dc: i64, a: f64, b: f64| {
-                a.hypot(b) < guard && cell_white(r + dr, c + dc).is_none_or(|n| n != me)
+                a * a + b * b < guard2 && cell_white(r + dr, c + dc).is_none_or(|n| n != me)
             };
             if corner(-1, -1, fu, fv)
                 || corner(-1, 1, 1.0 - fu, fv)

@@ -246,6 +246,15 @@ impl StillCamera {
             .then(|| (p.pose, p.ids.clone()))
     }
 
+    /// The current period's pose and agreeing markers while its pool fills, once the pose
+    /// rests on two frames or more and no motion is pending: frames may re-read the markers
+    /// where it puts them instead of searching for them.
+    pub fn pooling(&self) -> Option<(Pose, Vec<usize>)> {
+        let p = self.periods.last()?;
+        (p.frames >= 2 && p.frames < self.config.pool_frames && self.pending.is_empty())
+            .then(|| (p.pose, p.ids.clone()))
+    }
+
     /// The pose of period `period` as known so far, and its covariance.
     pub fn current_pose(&self, period: usize) -> Option<(Pose, Option<Matrix6<f64>>)> {
         self.periods.get(period).map(|p| (p.pose, p.covariance))

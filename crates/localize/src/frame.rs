@@ -2,7 +2,7 @@
 //! recover arena markers the detector rejected where the pose says they are, and find the
 //! robot marker. Pure: image in, observation out, so frames can run in parallel.
 
-use tagtrail_detect::{Detection, Detector, Rejected};
+use tagtrail_detect::{Detection, Detector, Rejected, Wanted};
 use tagtrail_geometry::CameraModel;
 use tagtrail_geometry::nalgebra::Point2;
 use tagtrail_image::GrayImage;
@@ -11,7 +11,7 @@ use tagtrail_markers::Layout;
 use crate::camera_pose::{ArenaPose, MarkerSighting, estimate_arena_pose};
 use crate::config::LocalizeConfig;
 use crate::record::{FrameRecord, RecordInput, make_record};
-use crate::roi::{Hint, Window, crop, project_square, window};
+use crate::roi::{Hint, Window, checked_in_frame, crop, project_square, window};
 use crate::{ArenaMap, LocalizeError};
 
 /// What one frame shows.
@@ -43,6 +43,13 @@ pub struct Localizer {
     /// The settings.
     pub config: LocalizeConfig,
     detector: Detector,
+}
+
+/// The shortest side of a quad.
+fn min_side(q: &[Point2<f64>]) -> f64 {
+    (0..q.len())
+        .map(|k| (q[(k + 1) % q.len()] - q[k]).norm())
+        .fold(f64::INFINITY, f64::min)
 }
 
 fn area(c: &[Point2<f64>; 4]) -> f64 {
@@ -81,18 +88,21 @@ impl Localizer {
         })
     }
 
+    /// Whether marker `id` of the detector's dictionary `dictionary` is the robot's.
+    fn is_robot(&self, dictionary: usize, id: usize) -> bool {
+        let same_dict = self.map.dictionary.name() == self.map.robot_dictionary.name();
+        id == self.map.robot.id && (dictionary == 1 || (same_dict && dictionary == 0))
+    }
+
     /// Splits detections into arena sightings and the robot marker (the largest if several).
     fn sort_detections(
         &self,
         detections: &[Detection],
     ) -> (Vec<MarkerSighting>, Option<[Point2<f64>; 4]>) {
-        let same_dict = self.map.dictionary.name() == self.map.robot_dictionary.name();
         let mut arena: Vec<MarkerSighting> = vec![];
         let mut robot: Option<[Point2<f64>; 4]> = None;
         for d in detections {
-            let is_robot = d.id == self.map.robot.id
-                && (d.dictionary == 1 || (same_dict && d.dictionary == 0));
-            if is_robot {
+            if self.is_robot(d.dictionary, d.id) {
                 if robot.is_none_or(|r| area(&d.corners) > area(&r)) {
                     robot = Some(d.corners);
                 }
@@ -204,8 +214,27 @@ impl Localizer {
             return self.observe(frame, time, image);
         };
         let (w, hgt) = (image.width(), image.height());
-        let detect_in = |win: Window| -> Vec<Detection> {
-            let mut d = self.detector.detect(&crop(image, win));
+        let robot_only = |dict, id| self.is_robot(dict, id);
+        let r = &self.map.robot;
+        // The robot marker's smallest side where it is expected (3/4 of it, for tilt and
+        // perspective across the window): how coarsely its search may be segmented.
+        let robot_side_px = |center: Point2<f64>| {
+            project_square(
+                &self.camera,
+                &h.t_camera_world,
+                center,
+                r.side / 2.0,
+                r.height,
+            )
+            .map_or(0.0, |q| 0.75 * min_side(&q))
+        };
+        let detect_in = |win: Window, min_side_px: f64| -> Vec<Detection> {
+            let wanted = Wanted {
+                accept: &robot_only,
+                enough: 1,
+                min_side_px,
+            };
+            let mut d = self.detector.detect_wanted(&crop(image, win), &wanted);
             for det in &mut d {
                 for c in &mut det.corners {
                     c.x += win.0 as f64;
@@ -214,19 +243,26 @@ impl Localizer {
             }
             d
         };
-        let r = &self.map.robot;
         let robot = h.robot.and_then(|(p, v, t0)| {
             let dt = (time - t0).max(0.0);
             let center = p + v * dt;
+            let robot_px = robot_side_px(center);
             // Room for the marker, for a change of speed over the gap, and for turning.
             let half = r.side + 0.5 * v.norm() * dt + 0.05;
             let q = project_square(&self.camera, &h.t_camera_world, center, half, r.height)?;
             let win = window(&q, 4.0, w, hgt)?;
-            self.sort_detections(&detect_in(win)).1
+            self.sort_detections(&detect_in(win, robot_px)).1
         });
         let mut arena = vec![];
-        for id in &h.markers {
-            let Some(world) = self.map.corners(*id) else {
+        let mut checked = 0usize;
+        let ids: Vec<usize> = if h.pooling {
+            h.markers.clone()
+        } else {
+            checked_in_frame(&h.markers, frame).collect()
+        };
+        for id in ids {
+            checked += 1;
+            let Some(world) = self.map.corners(id) else {
                 continue;
             };
             let Some(q) = world
@@ -236,22 +272,33 @@ impl Localizer {
             else {
                 continue;
             };
-            let side = area(&[q[0], q[1], q[2], q[3]]).sqrt();
-            let Some(win) = window(&q, (0.6 * side).max(12.0), w, hgt) else {
-                continue;
-            };
-            if let Some(s) = self
-                .sort_detections(&detect_in(win))
-                .0
-                .into_iter()
-                .find(|s| s.id == *id)
-            {
-                arena.push(s);
+            let q = [q[0], q[1], q[2], q[3]];
+            // The pose says where the marker is: re-read it there, without a search. Once
+            // the pool is full the corners only check the pose, so snapped sides will do.
+            if let Some(d) = self.detector.reread(image, 0, id, &q, h.pooling) {
+                arena.push(MarkerSighting {
+                    id: d.id,
+                    corners: d.corners,
+                });
             }
         }
-        if robot.is_none() || arena.len() < h.markers.len().div_ceil(2).max(3) {
+        if arena.len() < checked.div_ceil(2).max(3) {
             return self.observe(frame, time, image);
         }
+        // The pose holds but the robot was not where expected (lost, occluded, or faster
+        // than predicted): look for it alone in the whole frame, without refining the
+        // arena's markers.
+        let robot = robot.or_else(|| {
+            // Anywhere in the frame, so no size is known (half of the last one would do,
+            // but the robot may have been lost because it changed).
+            let wanted = Wanted {
+                accept: &robot_only,
+                enough: 1,
+                min_side_px: 0.0,
+            };
+            self.sort_detections(&self.detector.detect_wanted(image, &wanted))
+                .1
+        });
         let pose = estimate_arena_pose(&self.camera, &self.map, &arena, &self.config.arena);
         FrameObservation {
             frame,

@@ -318,7 +318,14 @@ impl Sink<'_> {
 
     /// What the next batches may assume: a settled fixed camera, and where the robot was.
     fn make_hint(&self) -> Option<Hint> {
-        let (t_camera_world, ids) = self.still.as_ref()?.settled()?;
+        let still = self.still.as_ref()?;
+        let (t_camera_world, ids, pooling) = match still.settled() {
+            Some((pose, ids)) => (pose, spread(&ids, CHECK_MARKERS), false),
+            None => {
+                let (pose, ids) = still.pooling()?;
+                (pose, ids, true)
+            }
+        };
         let robot = match (self.last_robot.front(), self.last_robot.back()) {
             (Some(&(t0, p0)), Some(&(t1, p1))) if t1 > t0 && t1 - t0 < 0.5 => {
                 Some((p1, (p1 - p0) / (t1 - t0), t1))
@@ -328,7 +335,8 @@ impl Sink<'_> {
         };
         Some(Hint {
             t_camera_world,
-            markers: spread(&ids, CHECK_MARKERS),
+            markers: ids,
+            pooling,
             robot,
         })
     }

@@ -13,14 +13,31 @@ use tagtrail_image::GrayImage;
 pub struct Hint {
     /// The settled camera pose, `T_camera_world`.
     pub t_camera_world: Pose,
-    /// Arena markers to check the pose with (spread over the agreeing ones).
+    /// Arena markers to read: while the pool fills, every agreeing one (their corners go
+    /// into the pool, so they are refined as a detection would be); once the pose is
+    /// settled, a few spread over them that only check it.
     pub markers: Vec<usize>,
+    /// The pool of the period is still filling.
+    pub pooling: bool,
     /// The robot marker's last centre (world, metres), velocity (m/s) and time (s).
     pub robot: Option<(Point2<f64>, Vector2<f64>, f64)>,
 }
 
-/// Arena markers read per frame for the motion check.
+/// Arena markers the motion check reads, over two frames.
 pub const CHECK_MARKERS: usize = 8;
+
+/// The check markers a frame reads: every other one, alternating between frames, so that a
+/// frame reads four (16 corners check a 6-DoF pose well; each marker read costs about as
+/// much as finding the robot) and every marker is read every second frame.
+pub fn checked_in_frame(markers: &[usize], frame: u64) -> impl Iterator<Item = usize> + '_ {
+    let split = markers.len() >= 6;
+    let (first, step) = if split {
+        ((frame % 2) as usize, 2)
+    } else {
+        (0, 1)
+    };
+    markers.iter().copied().skip(first).step_by(step)
+}
 
 /// Every `n`-th of `ids` so that at most `k` remain, spread over the list.
 pub fn spread(ids: &[usize], k: usize) -> Vec<usize> {

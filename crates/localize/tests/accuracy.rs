@@ -102,11 +102,15 @@ fn fixed_camera_finds_the_bump_and_searches_windows_when_settled() {
     }
     truth.extend(more_truth);
     let layout = builtin::builtin_arena();
+    // Batches of two frames, so that frames get hints (the state two batches back) well
+    // before the bump: the pool fills, frames re-read the markers where the pose puts them,
+    // and after the bump those re-reads fail and the frames are searched whole.
     let config = LocalizeConfig {
         fixed_camera: Some(tagtrail_localize::FixedCameraConfig {
             pool_frames: 4,
             ..Default::default()
         }),
+        batch: 2,
         ..Default::default()
     };
     let trace = localize(

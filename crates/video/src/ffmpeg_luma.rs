@@ -27,6 +27,8 @@ pub(crate) struct LumaLayout {
     big_endian: bool,
     /// Luma value (masked to `depth` bits) to gray.
     table: Vec<u8>,
+    /// The luma range is full (else video range, 16..235 for 8 bits).
+    full_range: bool,
 }
 
 impl LumaLayout {
@@ -68,6 +70,7 @@ impl LumaLayout {
             depth,
             big_endian: d.flags & ffi::AV_PIX_FMT_FLAG_BE as u64 != 0,
             table: gray_table(depth, full_range),
+            full_range,
         })
     }
 
@@ -102,10 +105,17 @@ impl LumaLayout {
         }
         let mask = (1u32 << self.depth) - 1;
         let mut out = Vec::with_capacity(width * height);
+        // Planar 8-bit luma (what H.264 decodes to): copied, or stretched by the default
+        // decoder's vectorised loop rather than a lookup per byte.
+        let planar8 = bytes == 1 && self.step == 1 && self.shift == 0 && self.depth == 8;
         for y in 0..height {
             let row = &data[y * stride + self.offset..y * stride + row_len];
-            if bytes == 1 && self.step == 1 && self.shift == 0 && self.depth == 8 {
-                out.extend(row.iter().map(|&v| self.table[v as usize]));
+            if planar8 && self.full_range {
+                out.extend_from_slice(row);
+                continue;
+            }
+            if planar8 {
+                crate::luma::stretch_video_range(row, &mut out);
                 continue;
             }
             out.extend(row.chunks(self.step).take(width).map(|s| {

@@ -11,26 +11,32 @@ use tagtrail_image::GrayImage;
 /// How luma values map to gray.
 #[derive(Debug, Clone)]
 pub(crate) struct LumaMap {
-    table: Option<[u8; 256]>,
+    /// Video range (16..235), stretched; else used unchanged.
+    stretch: bool,
+}
+
+/// One row of video-range luma stretched to 0..255, appended to `out`: `round((y - 16) *
+/// 255 / 219)` clamped, as a multiply and shift (equal to the rounded division for every byte;
+/// see the test) so that the loop vectorises. A table lookup per byte was a tenth of the
+/// whole pipeline's time on 1080p video.
+pub(crate) fn stretch_video_range(row: &[u8], out: &mut Vec<u8>) {
+    out.extend(
+        row.iter()
+            .map(|&v| (((v as i32 - 16) * 2385 + 986) >> 11).clamp(0, 255) as u8),
+    );
 }
 
 impl LumaMap {
     /// The identity for full-range streams, the 16..235 stretch otherwise.
     pub(crate) fn new(full_range: bool) -> Self {
-        if full_range {
-            return LumaMap { table: None };
+        LumaMap {
+            stretch: !full_range,
         }
-        let mut table = [0u8; 256];
-        for (y, out) in table.iter_mut().enumerate() {
-            let v = ((y as f64 - 16.0) * 255.0 / 219.0).round();
-            *out = v.clamp(0.0, 255.0) as u8;
-        }
-        LumaMap { table: Some(table) }
     }
 
     /// Whether luma is used unchanged.
     pub(crate) fn is_identity(&self) -> bool {
-        self.table.is_none()
+        !self.stretch
     }
 
     /// Copies the luma plane of a decoded picture into a gray image. `None` if the decoder's
@@ -45,9 +51,10 @@ impl LumaMap {
         let mut data = Vec::with_capacity(w * h);
         for row in y.chunks(stride).take(h) {
             let row = &row[..w];
-            match &self.table {
-                None => data.extend_from_slice(row),
-                Some(t) => data.extend(row.iter().map(|&v| t[v as usize])),
+            if self.stretch {
+                stretch_video_range(row, &mut data);
+            } else {
+                data.extend_from_slice(row);
             }
         }
         GrayImage::from_vec(w, h, data).ok()
@@ -60,9 +67,18 @@ mod tests {
 
     #[test]
     fn video_range_is_stretched() {
-        let m = LumaMap::new(false);
-        let t = m.table.unwrap();
+        let all: Vec<u8> = (0..=255).collect();
+        let mut t = vec![];
+        stretch_video_range(&all, &mut t);
         assert_eq!((t[0], t[16], t[126], t[235], t[255]), (0, 0, 128, 255, 255));
+        // The multiply and shift is the rounded division, for every byte.
+        for (y, &g) in t.iter().enumerate() {
+            let want = ((y as f64 - 16.0) * 255.0 / 219.0)
+                .round()
+                .clamp(0.0, 255.0) as u8;
+            assert_eq!(g, want, "luma {y}");
+        }
         assert!(LumaMap::new(true).is_identity());
+        assert!(!LumaMap::new(false).is_identity());
     }
 }
