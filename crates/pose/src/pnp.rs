@@ -212,6 +212,22 @@ mod tests {
         .unwrap()
     }
 
+    /// A camera 1-3 m in front of the object, turned up to 0.6 rad about x and y.
+    fn random_pose(rng: &mut Rng) -> Pose {
+        from_rvec_tvec(
+            &Vector3::new(
+                rng.range(-0.6, 0.6),
+                rng.range(-0.6, 0.6),
+                rng.range(-3.0, 3.0),
+            ),
+            &Vector3::new(
+                rng.range(-0.3, 0.3),
+                rng.range(-0.2, 0.2),
+                rng.range(1.0, 3.0),
+            ),
+        )
+    }
+
     fn project_all(c: &CameraModel, t: &Pose, obj: &[Point3<f64>]) -> Vec<Point2<f64>> {
         obj.iter().map(|p| c.project(&(t * p)).unwrap()).collect()
     }
@@ -221,18 +237,7 @@ mod tests {
         let cam = camera();
         let mut rng = Rng::new(5);
         for trial in 0..40 {
-            let truth = from_rvec_tvec(
-                &Vector3::new(
-                    rng.range(-0.6, 0.6),
-                    rng.range(-0.6, 0.6),
-                    rng.range(-3.0, 3.0),
-                ),
-                &Vector3::new(
-                    rng.range(-0.3, 0.3),
-                    rng.range(-0.2, 0.2),
-                    rng.range(1.0, 3.0),
-                ),
-            );
+            let truth = random_pose(&mut rng);
             let planar = trial % 2 == 0;
             let obj: Vec<Point3<f64>> = (0..12)
                 .map(|_| {
@@ -285,18 +290,7 @@ mod tests {
         sigma: f64,
     ) -> (Pose, Vec<Point3<f64>>, Vec<Point2<f64>>) {
         loop {
-            let truth = from_rvec_tvec(
-                &Vector3::new(
-                    rng.range(-0.6, 0.6),
-                    rng.range(-0.6, 0.6),
-                    rng.range(-3.0, 3.0),
-                ),
-                &Vector3::new(
-                    rng.range(-0.3, 0.3),
-                    rng.range(-0.2, 0.2),
-                    rng.range(1.0, 3.0),
-                ),
-            );
+            let truth = random_pose(rng);
             let obj: Vec<Point3<f64>> = (0..n)
                 .map(|_| {
                     Point3::new(
