@@ -8,6 +8,12 @@ use tagtrail_dock::{DockConfig, Docker, Input, Method, Phase};
 
 /// Runs `method` from `start` (world; dock at the origin facing +x) with perfect sensing.
 fn dock(method: Method, start: Se2) -> (Phase, Se2, f64) {
+    dock_sensing(method, start, |_| 0.0)
+}
+
+/// As [`dock`], with the sensed marker turned about its vertical axis by `bias(ψ)`, ψ the
+/// true yaw of the goal seen from the robot.
+fn dock_sensing(method: Method, start: Se2, bias: impl Fn(f64) -> f64) -> (Phase, Se2, f64) {
     let cfg = DockConfig::default();
     let t_world_marker = marker_on_face(&Se2::identity(), cfg.mount.height);
     let t_robot_camera = cfg.mount.t_robot_camera();
@@ -18,6 +24,14 @@ fn dock(method: Method, start: Se2) -> (Phase, Se2, f64) {
     for k in 0..4000 {
         let t = k as f64 * dt;
         let t_camera_marker = (robot.to_pose(0.0) * t_robot_camera).inverse() * t_world_marker;
+        let t_robot_marker = t_robot_camera * t_camera_marker;
+        let psi = robot.inverse().compose(&goal()).theta;
+        let turn = nalgebra::UnitQuaternion::from_axis_angle(&Vector3::z_axis(), bias(psi));
+        let t_robot_marker = nalgebra::Isometry3::from_parts(
+            t_robot_marker.translation,
+            turn * t_robot_marker.rotation,
+        );
+        let t_camera_marker = t_robot_camera.inverse() * t_robot_marker;
         let p = t_camera_marker.translation.vector;
         let in_view = p.z > 0.05 && (p.x / p.z).atan().abs() < hfov_half;
         let facing = (t_camera_marker.rotation * Vector3::z()).z < 0.0;
@@ -50,9 +64,14 @@ fn dock(method: Method, start: Se2) -> (Phase, Se2, f64) {
     panic!("{method:?} did not finish");
 }
 
+/// The goal of the default dock at the origin.
+fn goal() -> Se2 {
+    Se2::new(0.3, 0.0, std::f64::consts::PI)
+}
+
 #[test]
 fn every_method_reaches_the_goal_with_perfect_sensing() {
-    let goal = Se2::new(0.3, 0.0, std::f64::consts::PI);
+    let goal = goal();
     let starts = [
         Se2::new(0.9, 0.0, std::f64::consts::PI),
         Se2::new(0.85, 0.25, std::f64::consts::PI - 0.4),
@@ -91,4 +110,22 @@ fn control_trusts_navigation_and_stops_at_once() {
     assert_eq!(phase, Phase::Docked);
     assert_eq!(end, start);
     assert_eq!(t, 0.0);
+}
+
+#[test]
+fn best_settles_when_the_heading_reads_twice_the_truth_face_on() {
+    // Seen face on, the marker's normal is poorly conditioned: in the simulator the measured
+    // goal heading is about twice the truth within ±0.6°. Correcting by the reading overshoots
+    // into a ±0.5° limit cycle; `best` measures the reading's gain and settles.
+    let max = 0.6f64.to_radians();
+    for start in [
+        Se2::new(0.9, 0.0, std::f64::consts::PI - 0.01),
+        Se2::new(0.85, 0.25, std::f64::consts::PI - 0.4),
+        Se2::new(0.8, -0.3, std::f64::consts::PI + 0.3),
+    ] {
+        let (phase, end, t) = dock_sensing(Method::Best, start, |psi| psi.clamp(-max, max));
+        assert_eq!(phase, Phase::Docked, "from {start:?} after {t} s");
+        let head = tagtrail_dock::frames::wrap(end.theta - goal().theta).abs();
+        assert!(head < 0.35f64.to_radians(), "from {start:?}: {head} rad");
+    }
 }

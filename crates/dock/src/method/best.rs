@@ -8,6 +8,27 @@
 //! 3. Within `align_radius`: stop, average `align_frames` sightings standing still, and
 //!    correct the rest with turn · drive · turn primitives; repeat until the measured error is
 //!    under `align_position_tolerance` and `align_heading_tolerance`.
+//!
+//! Two things make the alignment robust:
+//!
+//! - **The heading's gain is measured, not assumed.** Seen nearly face on, the marker's
+//!   normal is poorly conditioned and its estimate is biased away from face-on: in the
+//!   simulator the measured goal heading is about twice the true one within ±0.6° (with only
+//!   ~0.03° of noise), so correcting by the measured heading overshoots by as much as it
+//!   corrects and the rounds settle into a ±0.5° limit cycle that never passes the 0.5°
+//!   check. Each round records the odometry heading and the measured goal heading; two
+//!   rounds a small turn apart (odometry is exact to ~1 % over a few degrees) give the
+//!   measurement's local gain (a secant step), and the correction turns by the measured
+//!   heading divided by it. The normal's error moves the goal sideways (it lies `standoff`
+//!   out along the normal), so the correction rotates the goal about the marker, whose
+//!   position is well measured; and near face on (within `FACE_ON`) a heading out of
+//!   tolerance is corrected alone first, by a plain turn, before the position.
+//! - **The marker leaving the view is not the end.** The approach may end within
+//!   `align_radius` but tens of degrees off, the marker outside the view. The goal stays
+//!   known in the odometry frame (the approach filter's, then each measurement's), so a
+//!   measurement that sees nothing for `lost_timeout_s` is followed by a correction planned
+//!   on odometry alone (which turns the marker back into view), up to `MAX_BLIND_ROUNDS` in
+//!   a row.
 
 use std::f64::consts::PI;
 
@@ -17,6 +38,64 @@ use crate::frames::{Se2, wrap};
 use crate::method::common::{Stage, State, integrate};
 use crate::method::polar::polar;
 use crate::method::primitive::{Plan, Primitive};
+
+/// Corrections in a row planned on odometry alone (the marker out of view) before the
+/// marker counts as lost.
+const MAX_BLIND_ROUNDS: u32 = 2;
+/// Smallest odometry turn between two measurements that estimates the heading gain, rad
+/// (ten times the averaged measurement's noise).
+const GAIN_MIN_TURN: f64 = 0.3 * PI / 180.0;
+/// Largest turning in all between two measurements for that, rad: odometry's heading drift
+/// grows with the angle turned (slip, track error).
+const GAIN_MAX_TURNED: f64 = 5.0 * PI / 180.0;
+/// Within this measured heading the marker is seen nearly face on and the heading's
+/// reading departs from the truth by a gain (twice it within ±0.6° in the simulator), rad.
+const FACE_ON: f64 = 2.0 * PI / 180.0;
+/// Gains outside this range are taken for noise (a gain near 0 would turn without bound).
+const GAIN_RANGE: std::ops::RangeInclusive<f64> = 0.5..=3.0;
+
+/// `T_robot_goal` with the marker's normal turned by `d` radians about the marker.
+fn turn_normal(cfg: &DockConfig, goal: &Se2, d: f64) -> Se2 {
+    let t_dock_goal = cfg.dock.t_dock_goal();
+    let dock = goal.compose(&t_dock_goal.inverse());
+    Se2::new(dock.x, dock.y, dock.theta + d).compose(&t_dock_goal)
+}
+
+/// Total angle a plan turns, radians.
+fn turned(plan: &Plan) -> f64 {
+    plan.steps
+        .iter()
+        .map(|p| match p {
+            Primitive::Turn(a) => a.abs(),
+            Primitive::Drive(_) => 0.0,
+        })
+        .sum()
+}
+
+/// The stationary measurement `goal` (`T_robot_goal`) corrected for the measured heading's
+/// gain, which it also updates from the previous measurement.
+fn correct_heading(s: &mut State, cfg: &DockConfig, goal: &Se2) -> Se2 {
+    if let Some((theta0, m0, turned_between)) = s.align_last {
+        let dtheta = wrap(s.odom.theta - theta0);
+        if dtheta.abs() >= GAIN_MIN_TURN && turned_between <= GAIN_MAX_TURNED {
+            let gain = -wrap(goal.theta - m0) / dtheta;
+            if GAIN_RANGE.contains(&gain) {
+                s.heading_gain = Some(gain);
+            }
+        }
+    }
+    let gain = s.heading_gain.unwrap_or(1.0);
+    turn_normal(cfg, goal, goal.theta / gain - goal.theta)
+}
+
+/// Starts a stationary measurement.
+fn measure_next(s: &mut State, now: f64) {
+    s.stage = Stage::Measure {
+        since: now,
+        samples: Vec::new(),
+        aligning: true,
+    };
+}
 
 /// The correction from a stationary measurement of `T_robot_goal`.
 pub fn fine_plan(cfg: &DockConfig, goal: &Se2) -> Plan {
@@ -80,19 +159,24 @@ pub fn step(cfg: &DockConfig, mut s: State, input: &Input) -> (State, Output) {
             let predicted = integrate(&s.odom, &s.last_cmd, cfg.latency_s);
             let goal = predicted.inverse().compose(&goal_odom);
             if goal.distance() < cfg.align_radius {
-                s.stage = Stage::Measure {
-                    since: now,
-                    samples: Vec::new(),
-                    aligning: true,
-                };
+                s.align_goal_odom = Some(goal_odom);
+                s.align_last = None;
+                s.heading_gain = None;
+                s.blind_rounds = 0;
+                measure_next(&mut s, now);
                 return (s, out(Command::STOP, Phase::Aligning));
             }
             (s, out(polar(cfg, &goal), Phase::Approaching))
         }
         Stage::Measure { .. } => match s.measure(cfg, now, cfg.align_frames) {
             Ok(None) => (s, out(Command::STOP, Phase::Aligning)),
-            Ok(Some(goal)) => {
-                let (pos, head) = (goal.distance(), goal.theta.abs());
+            Ok(Some(measured)) => {
+                let goal = correct_heading(&mut s, cfg, &measured);
+                s.align_goal_odom = Some(s.odom.compose(&goal));
+                s.blind_rounds = 0;
+                // Docked only when the measurement agrees with its gain-corrected reading.
+                let pos = goal.distance().max(measured.distance());
+                let head = goal.theta.abs().max(measured.theta.abs());
                 if pos < cfg.align_position_tolerance && head < cfg.align_heading_tolerance {
                     return s.finish(Phase::Docked);
                 }
@@ -110,21 +194,42 @@ pub fn step(cfg: &DockConfig, mut s: State, input: &Input) -> (State, Output) {
                     return s.finish(Phase::Failed(f));
                 }
                 s.attempts += 1;
-                let mut plan = fine_plan(cfg, &goal);
+                // Near face on, the measured heading's error moves the measured position too
+                // (the goal lies `standoff` out along the normal): settle the heading alone
+                // first, which also measures its gain on a clean turn.
+                let heading_first = goal.distance() < cfg.align_radius
+                    && (cfg.align_heading_tolerance..FACE_ON).contains(&goal.theta.abs());
+                let mut plan = if heading_first {
+                    Plan::new(vec![Primitive::Turn(goal.theta)])
+                } else {
+                    fine_plan(cfg, &goal)
+                };
+                s.align_last = Some((s.odom.theta, measured.theta, turned(&plan)));
                 let c = plan.step(cfg, now, &s.odom).unwrap_or(Command::STOP);
                 s.stage = Stage::Execute(plan);
                 (s, out(c, Phase::Aligning))
             }
-            Err(f) => s.finish(Phase::Failed(f)),
+            Err(f) => match s.align_goal_odom {
+                // Out of view: correct on the goal known in the odometry frame, which turns
+                // the marker back into view.
+                Some(goal_odom)
+                    if s.blind_rounds < MAX_BLIND_ROUNDS && s.attempts < cfg.align_attempts =>
+                {
+                    s.blind_rounds += 1;
+                    s.attempts += 1;
+                    s.align_last = None;
+                    let mut plan = fine_plan(cfg, &s.odom.inverse().compose(&goal_odom));
+                    let c = plan.step(cfg, now, &s.odom).unwrap_or(Command::STOP);
+                    s.stage = Stage::Execute(plan);
+                    (s, out(c, Phase::Aligning))
+                }
+                _ => s.finish(Phase::Failed(f)),
+            },
         },
         Stage::Execute(plan) => match plan.step(cfg, now, &s.odom) {
             Some(c) => (s, out(c, Phase::Aligning)),
             None => {
-                s.stage = Stage::Measure {
-                    since: now,
-                    samples: Vec::new(),
-                    aligning: true,
-                };
+                measure_next(&mut s, now);
                 (s, out(Command::STOP, Phase::Aligning))
             }
         },

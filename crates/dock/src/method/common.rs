@@ -34,6 +34,17 @@ pub struct State {
     pub(crate) attempts: u32,
     /// Odometry pose where the marker was last seen while approaching (best).
     pub(crate) blind_from: Option<Se2>,
+    /// Best, aligning: the goal in the odometry frame as last known (the approach filter's,
+    /// then each stationary measurement's), for corrections while the marker is out of view.
+    pub(crate) align_goal_odom: Option<Se2>,
+    /// Best, aligning: the last stationary measurement's odometry heading and measured goal
+    /// heading (radians), and how far the correction after it turned in all, radians.
+    pub(crate) align_last: Option<(f64, f64, f64)>,
+    /// Best, aligning: the measured goal heading's change per radian the robot turns, as
+    /// estimated from successive measurements (1 until measured).
+    pub(crate) heading_gain: Option<f64>,
+    /// Best, aligning: corrections in a row planned on odometry alone (marker out of view).
+    pub(crate) blind_rounds: u32,
     pub(crate) done: Option<Phase>,
 }
 
