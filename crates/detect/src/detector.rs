@@ -289,10 +289,7 @@ impl Detector {
         } else {
             decoded
         };
-        let pattern = check_pattern(img, &corners, cells).unwrap_or(PatternCheck {
-            judged: 0,
-            wrong: 0,
-        });
+        let pattern = check_pattern(img, &corners, cells).unwrap_or_default();
         if cfg.refine.enabled && !refined && pattern.judged == 0 && !cfg.decode.accept_unverified {
             report.rejected.push(Rejected {
                 corners: order_corners(&corners, decoded.rotation),
@@ -360,10 +357,7 @@ impl Detector {
         if d.id != id || d.rotation != 0 {
             return None;
         }
-        let pattern = check_pattern(img, &corners, cells).unwrap_or(PatternCheck {
-            judged: 0,
-            wrong: 0,
-        });
+        let pattern = check_pattern(img, &corners, cells).unwrap_or_default();
         // Unlike a search (see `DecodeFailure::Unverified`), reading the one expected code in
         // the expected orientation exactly where it should be is evidence enough without the
         // pattern check, which small markers do not allow.

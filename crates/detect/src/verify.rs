@@ -12,8 +12,9 @@ use tagtrail_image::GrayImage;
 
 use crate::decode::{otsu, sample_cells};
 
-/// What the pixels inside the quad say about the decoded cell pattern.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// What the pixels inside the quad say about the decoded cell pattern (the default: nothing
+/// judged).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct PatternCheck {
     /// Pixels far enough from every expected edge to be judged.
     pub judged: usize,
@@ -70,10 +71,7 @@ pub fn check_pattern(img: &GrayImage, quad: &[Point2<f64>; 4], m: usize) -> Opti
     let cell_px = side / mf;
     let guard = (EDGE_GUARD_PX / cell_px).max(EDGE_GUARD_CELLS);
     if guard >= 0.5 {
-        return Some(PatternCheck {
-            judged: 0,
-            wrong: 0,
-        });
+        return Some(PatternCheck::default());
     }
     let guard2 = guard * guard;
     let (w, h) = (img.width() as i64, img.height() as i64);

@@ -11,7 +11,7 @@ use tagtrail_markers::Layout;
 use crate::camera_pose::{ArenaPose, MarkerSighting, estimate_arena_pose};
 use crate::config::LocalizeConfig;
 use crate::record::{FrameRecord, RecordInput, make_record};
-use crate::roi::{Hint, Window, checked_in_frame, crop, project_square, window};
+use crate::roi::{Hint, Window, crop, project_square, window};
 use crate::{ArenaMap, LocalizeError};
 
 /// What one frame shows.
@@ -215,26 +215,16 @@ impl Localizer {
         };
         let (w, hgt) = (image.width(), image.height());
         let robot_only = |dict, id| self.is_robot(dict, id);
-        let r = &self.map.robot;
-        // The robot marker's smallest side where it is expected (3/4 of it, for tilt and
-        // perspective across the window): how coarsely its search may be segmented.
-        let robot_side_px = |center: Point2<f64>| {
-            project_square(
-                &self.camera,
-                &h.t_camera_world,
-                center,
-                r.side / 2.0,
-                r.height,
-            )
-            .map_or(0.0, |q| 0.75 * min_side(&q))
+        let robot_wanted = |min_side_px| Wanted {
+            accept: &robot_only,
+            enough: 1,
+            min_side_px,
         };
+        let r = &self.map.robot;
         let detect_in = |win: Window, min_side_px: f64| -> Vec<Detection> {
-            let wanted = Wanted {
-                accept: &robot_only,
-                enough: 1,
-                min_side_px,
-            };
-            let mut d = self.detector.detect_wanted(&crop(image, win), &wanted);
+            let mut d = self
+                .detector
+                .detect_wanted(&crop(image, win), &robot_wanted(min_side_px));
             for det in &mut d {
                 for c in &mut det.corners {
                     c.x += win.0 as f64;
@@ -246,7 +236,16 @@ impl Localizer {
         let robot = h.robot.and_then(|(p, v, t0)| {
             let dt = (time - t0).max(0.0);
             let center = p + v * dt;
-            let robot_px = robot_side_px(center);
+            // The marker's smallest side there (3/4 of it, for tilt and perspective across
+            // the window): how coarsely its search may be segmented.
+            let marker = project_square(
+                &self.camera,
+                &h.t_camera_world,
+                center,
+                r.side / 2.0,
+                r.height,
+            );
+            let robot_px = marker.map_or(0.0, |q| 0.75 * min_side(&q));
             // Room for the marker, for a change of speed over the gap, and for turning.
             let half = r.side + 0.5 * v.norm() * dt + 0.05;
             let q = project_square(&self.camera, &h.t_camera_world, center, half, r.height)?;
@@ -254,14 +253,8 @@ impl Localizer {
             self.sort_detections(&detect_in(win, robot_px)).1
         });
         let mut arena = vec![];
-        let mut checked = 0usize;
-        let ids: Vec<usize> = if h.pooling {
-            h.markers.clone()
-        } else {
-            checked_in_frame(&h.markers, frame).collect()
-        };
-        for id in ids {
-            checked += 1;
+        let ids = h.markers_to_read(frame);
+        for &id in &ids {
             let Some(world) = self.map.corners(id) else {
                 continue;
             };
@@ -282,7 +275,7 @@ impl Localizer {
                 });
             }
         }
-        if arena.len() < checked.div_ceil(2).max(3) {
+        if arena.len() < ids.len().div_ceil(2).max(3) {
             return self.observe(frame, time, image);
         }
         // The pose holds but the robot was not where expected (lost, occluded, or faster
@@ -291,13 +284,8 @@ impl Localizer {
         let robot = robot.or_else(|| {
             // Anywhere in the frame, so no size is known (half of the last one would do,
             // but the robot may have been lost because it changed).
-            let wanted = Wanted {
-                accept: &robot_only,
-                enough: 1,
-                min_side_px: 0.0,
-            };
-            self.sort_detections(&self.detector.detect_wanted(image, &wanted))
-                .1
+            let found = self.detector.detect_wanted(image, &robot_wanted(0.0));
+            self.sort_detections(&found).1
         });
         let pose = estimate_arena_pose(&self.camera, &self.map, &arena, &self.config.arena);
         FrameObservation {

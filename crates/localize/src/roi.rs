@@ -26,17 +26,24 @@ pub struct Hint {
 /// Arena markers the motion check reads, over two frames.
 pub const CHECK_MARKERS: usize = 8;
 
-/// The check markers a frame reads: every other one, alternating between frames, so that a
-/// frame reads four (16 corners check a 6-DoF pose well; each marker read costs about as
-/// much as finding the robot) and every marker is read every second frame.
-pub fn checked_in_frame(markers: &[usize], frame: u64) -> impl Iterator<Item = usize> + '_ {
-    let split = markers.len() >= 6;
-    let (first, step) = if split {
-        ((frame % 2) as usize, 2)
-    } else {
-        (0, 1)
-    };
-    markers.iter().copied().skip(first).step_by(step)
+impl Hint {
+    /// The arena markers frame `frame` re-reads. While the pool fills, all of them. Once the
+    /// pose is settled, every other check marker, alternating between frames, so that a frame
+    /// reads four (16 corners check a 6-DoF pose well; each marker read costs about as much
+    /// as finding the robot) and every marker is read every second frame.
+    pub fn markers_to_read(&self, frame: u64) -> Vec<usize> {
+        let (first, step) = if !self.pooling && self.markers.len() >= 6 {
+            ((frame % 2) as usize, 2)
+        } else {
+            (0, 1)
+        };
+        self.markers
+            .iter()
+            .copied()
+            .skip(first)
+            .step_by(step)
+            .collect()
+    }
 }
 
 /// Every `n`-th of `ids` so that at most `k` remain, spread over the list.
