@@ -1,5 +1,6 @@
 //! Runs a small batch of every method and prints the summary:
-//! `cargo run --release -p tagtrail-dock --example simulate -- [runs] [seed]`.
+//! `cargo run --release -p tagtrail-dock --example simulate -- [runs] [seed] [method]
+//! [reference]` (`reference`: `SimConfig::fast_render` off, the reference renderer).
 
 use tagtrail_dock::sim::{SimConfig, batch, simulate, summarize};
 use tagtrail_dock::{DockConfig, Method, PerceptionConfig};
@@ -23,11 +24,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Some(m) => vec![m.parse()?],
         None => Method::ALL.to_vec(),
     };
-    let (sim, cfg, per) = (
+    let (mut sim, cfg, per) = (
         SimConfig::default(),
         DockConfig::default(),
         PerceptionConfig::default(),
     );
+    if let Some(r) = args.next() {
+        if r != "reference" {
+            return Err(format!("unknown argument {r}").into());
+        }
+        sim.fast_render = false;
+    }
     let threads = rayon::current_num_threads();
     let mut summaries = Vec::new();
     for m in methods {

@@ -41,6 +41,18 @@ impl FloatImage {
         GrayImage::from_vec(self.width, self.height, data).expect("length is width·height")
     }
 
+    /// As [`to_gray`](Self::to_gray) with halves rounded up by `floor(v + ½)` (a truncating
+    /// cast, not a call to `roundf`): the same but for values within an f32 rounding of a
+    /// half.
+    pub fn to_gray_fast(&self) -> GrayImage {
+        let data = self
+            .data
+            .iter()
+            .map(|&v| (v + 0.5).clamp(0.0, 255.0) as u8)
+            .collect();
+        GrayImage::from_vec(self.width, self.height, data).expect("length is width·height")
+    }
+
     /// From an 8-bit image.
     pub fn from_gray(img: &GrayImage) -> Self {
         FloatImage {

@@ -139,7 +139,10 @@ impl ClutterPaint {
                 shape,
             });
         }
-        let bucket = spec.max_side.max(spec.size[0].max(spec.size[1]) / 256.0);
+        // Buckets of half the largest shape: a point meets about half as many candidate
+        // shapes as with buckets of a whole one (each shape is listed in every bucket its
+        // bounding circle touches, so a query's answer does not depend on the size).
+        let bucket = (spec.max_side / 2.0).max(spec.size[0].max(spec.size[1]) / 256.0);
         let nx = ((spec.size[0] / bucket).ceil() as usize).max(1);
         let ny = ((spec.size[1] / bucket).ceil() as usize).max(1);
         let mut buckets = vec![Vec::new(); nx * ny];
@@ -187,6 +190,12 @@ impl ClutterPaint {
 impl Placed {
     fn ink_at(&self, p: Point2<f64>) -> Option<Ink> {
         let d: Vector2<f64> = p - self.center;
+        // Outside the bounding circle (radius half·√2, the square's; a hair wider so that
+        // rounding never rejects a point the exact tests below accept) nothing is inked:
+        // most candidates end here, before the rotation and its divisions.
+        if d.norm_squared() > 2.0 * (1.0 + 1e-9) * self.half * self.half {
+            return None;
+        }
         // Into the shape's frame: x along its length, y across, both in units of `half`.
         let x = (self.cos * d.x + self.sin * d.y) / self.half;
         let y = (-self.sin * d.x + self.cos * d.y) / self.half;

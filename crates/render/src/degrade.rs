@@ -7,8 +7,10 @@ use serde::{Deserialize, Serialize};
 use tagtrail_geometry::Rng;
 use tagtrail_image::GrayImage;
 
+use crate::Fidelity;
 use crate::buffer::{FloatImage, each_row};
 use crate::error::{RenderError, non_negative, within};
+use crate::ziggurat;
 
 /// Degradations after lighting; all off by default.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
@@ -76,15 +78,34 @@ impl Degradations {
         frame_seed: u64,
         parallel: bool,
     ) -> Result<GrayImage, RenderError> {
+        self.apply_with(img, frame_seed, parallel, Fidelity::Reference)
+    }
+
+    /// As [`apply`](Self::apply); with [`Fidelity::Fast`] the motion blur is one precomputed
+    /// kernel (the same streak, to f32 rounding) and the noise is drawn by a Ziggurat (the
+    /// same distribution, other draws).
+    pub fn apply_with(
+        &self,
+        img: FloatImage,
+        frame_seed: u64,
+        parallel: bool,
+        fidelity: Fidelity,
+    ) -> Result<GrayImage, RenderError> {
+        let fast = fidelity == Fidelity::Fast;
         let mut img = img;
         if self.blur_sigma > 0.0 {
             img = gaussian_blur(&img, self.blur_sigma, parallel);
         }
         if self.motion_length > 0.0 {
-            img = motion_blur(&img, self.motion_length, self.motion_angle, parallel);
+            img = if fast {
+                motion_blur_kernel(&img, self.motion_length, self.motion_angle, parallel)
+            } else {
+                motion_blur(&img, self.motion_length, self.motion_angle, parallel)
+            };
         }
         if self.noise_sigma > 0.0 || self.shot_noise > 0.0 {
-            add_noise(
+            let noise = if fast { add_noise_fast } else { add_noise };
+            noise(
                 &mut img,
                 self.noise_sigma,
                 self.shot_noise,
@@ -92,7 +113,11 @@ impl Degradations {
                 parallel,
             );
         }
-        let gray = img.to_gray();
+        let gray = if fast {
+            img.to_gray_fast()
+        } else {
+            img.to_gray()
+        };
         match self.jpeg_quality {
             Some(q) => jpeg_round_trip(&gray, q),
             None => Ok(gray),
@@ -118,13 +143,29 @@ pub(crate) fn gaussian_blur(img: &FloatImage, sigma: f64, parallel: bool) -> Flo
     let mut tmp = FloatImage::filled(w, h, 0.0);
     each_row(&mut tmp.data, w, parallel, |y, row| {
         let src = &img.data[y * w..(y + 1) * w];
-        for (x, out) in row.iter_mut().enumerate() {
+        let clamped = |x: usize| {
             let mut acc = 0.0f32;
             for (j, wk) in k.iter().enumerate() {
                 let sx = (x as i64 + j as i64 - r).clamp(0, w as i64 - 1) as usize;
                 acc += wk * src[sx];
             }
-            *out = acc;
+            acc
+        };
+        // Away from the edges no tap is clamped: the same sums in the same order, without
+        // the per-tap clamp (so the result is bit-identical).
+        let r = r as usize;
+        let inner = r..w.saturating_sub(r).max(r);
+        for (x, out) in row.iter_mut().enumerate() {
+            *out = if inner.contains(&x) {
+                let window = &src[x - r..=x + r];
+                let mut acc = 0.0f32;
+                for (wk, s) in k.iter().zip(window) {
+                    acc += wk * s;
+                }
+                acc
+            } else {
+                clamped(x)
+            };
         }
     });
     let mut out = FloatImage::filled(w, h, 0.0);
@@ -189,6 +230,84 @@ fn add_noise(img: &mut FloatImage, sigma: f64, shot: f64, frame_seed: u64, paral
     });
 }
 
+/// A streak's kernel: `(dx, dy, weight)` on whole-pixel offsets. Every bilinear sample of
+/// [`motion_blur`] sits at the same fractional offset from every pixel, so its four weights
+/// are the same everywhere and the streak is one convolution (clamping each tap's
+/// coordinate is clamping the sample's, as the bilinear weights of a clamped sample all land
+/// on the edge pixel).
+fn motion_kernel(length: f64, angle: f64) -> Vec<(i64, i64, f32)> {
+    let steps = (2.0 * length).ceil().max(1.0) as usize + 1;
+    let (s, c) = angle.sin_cos();
+    let mut taps: std::collections::BTreeMap<(i64, i64), f64> = Default::default();
+    for k in 0..steps {
+        let t = (k as f64 / (steps - 1) as f64 - 0.5) * length;
+        let (dx, dy) = (t * c, t * s);
+        let (ix, iy) = (dx.floor(), dy.floor());
+        let (fx, fy) = (dx - ix, dy - iy);
+        let (ix, iy) = (ix as i64, iy as i64);
+        for (ox, oy, wt) in [
+            (0, 0, (1.0 - fx) * (1.0 - fy)),
+            (1, 0, fx * (1.0 - fy)),
+            (0, 1, (1.0 - fx) * fy),
+            (1, 1, fx * fy),
+        ] {
+            if wt > 0.0 {
+                *taps.entry((iy + oy, ix + ox)).or_default() += wt / steps as f64;
+            }
+        }
+    }
+    taps.into_iter()
+        .map(|((dy, dx), wt)| (dx, dy, wt as f32))
+        .collect()
+}
+
+/// [`motion_blur`] as the convolution with its [`motion_kernel`]: a few multiply-adds per
+/// pixel instead of a bilinear sample every half pixel of the streak.
+pub(crate) fn motion_blur_kernel(
+    img: &FloatImage,
+    length: f64,
+    angle: f64,
+    parallel: bool,
+) -> FloatImage {
+    let taps = motion_kernel(length, angle);
+    let (w, h) = (img.width, img.height);
+    let mut out = FloatImage::filled(w, h, 0.0);
+    each_row(&mut out.data, w, parallel, |y, row| {
+        for &(dx, dy, wt) in &taps {
+            let sy = (y as i64 + dy).clamp(0, h as i64 - 1) as usize;
+            let src = &img.data[sy * w..(sy + 1) * w];
+            // Columns whose tap x + dx lies inside the row, then the clamped ends.
+            let lo = (-dx).clamp(0, w as i64) as usize;
+            let hi = (w as i64 - dx).clamp(lo as i64, w as i64) as usize;
+            for (x, o) in row.iter_mut().enumerate().take(lo) {
+                *o += wt * src[(x as i64 + dx).clamp(0, w as i64 - 1) as usize];
+            }
+            let shifted = &src[(lo as i64 + dx) as usize..(hi as i64 + dx) as usize];
+            for (o, s) in row[lo..hi].iter_mut().zip(shifted) {
+                *o += wt * s;
+            }
+            for (x, o) in row.iter_mut().enumerate().skip(hi) {
+                *o += wt * src[(x as i64 + dx).clamp(0, w as i64 - 1) as usize];
+            }
+        }
+    });
+    out
+}
+
+/// [`add_noise`] with the normal deviates drawn by [`ziggurat::normal`]: the same
+/// distribution for a fraction of Box–Muller's logarithm, root and sine per pixel.
+fn add_noise_fast(img: &mut FloatImage, sigma: f64, shot: f64, frame_seed: u64, parallel: bool) {
+    let w = img.width;
+    let (var0, shot) = ((sigma * sigma) as f32, shot as f32);
+    each_row(&mut img.data, w, parallel, |y, row| {
+        let mut rng = Rng::fork(frame_seed, y as u64);
+        for v in row.iter_mut() {
+            let var = var0 + shot * v.max(0.0);
+            *v += var.sqrt() * ziggurat::normal(&mut rng) as f32;
+        }
+    });
+}
+
 /// Encodes and decodes the image as a baseline JPEG in memory.
 pub(crate) fn jpeg_round_trip(img: &GrayImage, quality: u8) -> Result<GrayImage, RenderError> {
     let mut bytes = Vec::new();
@@ -249,6 +368,27 @@ mod tests {
         assert!((horizontal.get(31, 8) - 125.0).abs() < 10.0);
         assert_eq!(vertical.get(31, 8), 50.0);
         assert_eq!(vertical.get(32, 8), 200.0);
+    }
+
+    #[test]
+    fn motion_kernel_is_the_sampled_streak() {
+        // A random image, so that any misplaced tap shows.
+        let mut rng = Rng::new(4);
+        let mut img = FloatImage::filled(37, 23, 0.0);
+        for v in img.data.iter_mut() {
+            *v = 255.0 * rng.uniform() as f32;
+        }
+        for (length, angle) in [(0.3, 0.0), (2.2, 0.0), (7.5, 0.0), (3.1, 0.7), (4.0, -2.0)] {
+            let a = motion_blur(&img, length, angle, false);
+            let b = motion_blur_kernel(&img, length, angle, false);
+            let worst = a
+                .data
+                .iter()
+                .zip(&b.data)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0f32, f32::max);
+            assert!(worst < 1e-3, "length {length} angle {angle}: {worst}");
+        }
     }
 
     #[test]

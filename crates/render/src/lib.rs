@@ -60,6 +60,22 @@ pub mod sweep;
 pub mod texture;
 /// Ground truth.
 pub mod truth;
+/// Fast standard normal deviates.
+pub mod ziggurat;
+
+/// How a render trades exactness for speed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Fidelity {
+    /// The reference definitions (default): every supersample ray solved by Newton, motion
+    /// blur sampled along the streak, Box–Muller noise.
+    #[default]
+    Reference,
+    /// For simulators that render many frames: supersample rays interpolated bilinearly
+    /// between the pixel's solved corner rays (well below 1e-3 px off for a lens's smooth
+    /// distortion), motion blur as one precomputed kernel, Ziggurat noise. The same scene,
+    /// optics and noise statistics; not the same bits.
+    Fast,
+}
 
 pub use buffer::FloatImage;
 pub use clutter::ClutterSpec;

@@ -28,7 +28,7 @@ use tagtrail_geometry::CameraModel;
 
 use crate::buffer::{FloatImage, for_rows};
 use crate::error::RenderError;
-use crate::ray::{CameraPlane, Hit};
+use crate::ray::{CameraPlane, Hit, RowHits};
 use crate::texture::{Prepared, class};
 
 /// Anti-aliasing settings.
@@ -131,6 +131,9 @@ pub(crate) struct Surfaces<'a> {
     pub background: f32,
     /// Precomputed rays of the corners and probes, when the camera lies in a grid.
     pub grid: Option<GridView<'a>>,
+    /// [`Fidelity::Fast`](crate::Fidelity::Fast): supersample rays interpolated between the
+    /// pixel's corner rays instead of solved.
+    pub fast: bool,
 }
 
 /// Relative depth within which a later plane wins over an earlier one (decals: a marker
@@ -160,16 +163,20 @@ fn key(plane: usize, class: u8) -> u32 {
 #[derive(Clone)]
 pub struct RayGrid {
     camera: CameraModel,
-    cols: usize,
-    /// `(x, y)` of the ray `(x, y, 1)`; NaN where the pixel has no ray.
-    rays: Vec<[f64; 2]>,
+    /// Points per row of each parity plane: `W + 1` even `a`, `W` odd.
+    cols: [usize; 2],
+    /// `(x, y)` of the ray `(x, y, 1)`, NaN where the pixel has no ray, split by the parity
+    /// of `(a, b)` (plane `2·(b & 1) + (a & 1)`, row-major in `(a/2, b/2)`): the lattice
+    /// corners (both even) are read row by row and are contiguous, not every other point of
+    /// every other row of a 20 MB array.
+    planes: [Vec<[f64; 2]>; 4],
 }
 
 impl std::fmt::Debug for RayGrid {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("RayGrid")
             .field("camera", &self.camera)
-            .field("points", &self.rays.len())
+            .field("points", &self.planes.iter().map(Vec::len).sum::<usize>())
             .finish()
     }
 }
@@ -189,10 +196,22 @@ impl RayGrid {
                 }
             }
         }
+        let (w, h) = (camera.width as usize, camera.height as usize);
+        let pcols = [w + 1, w];
+        let mut planes: [Vec<[f64; 2]>; 4] = Default::default();
+        for (k, plane) in planes.iter_mut().enumerate() {
+            let (pa, pb) = (k & 1, k >> 1);
+            let prows = if pb == 0 { h + 1 } else { h };
+            plane.reserve(pcols[pa] * prows);
+            for bb in 0..prows {
+                let b = 2 * bb + pb;
+                plane.extend((0..pcols[pa]).map(|aa| rays[b * cols + 2 * aa + pa]));
+            }
+        }
         RayGrid {
             camera: *camera,
-            cols,
-            rays,
+            cols: pcols,
+            planes,
         }
     }
 
@@ -260,8 +279,17 @@ impl GridView<'_> {
     /// The ray at half-pixel index `(a, b)` of the window (`a = 2i` for lattice column `i`).
     #[inline]
     fn ray(&self, a: usize, b: usize) -> Option<Vector3<f64>> {
-        let [x, y] = self.grid.rays[(b + 2 * self.y0) * self.grid.cols + a + 2 * self.x0];
+        let (pa, pb) = (a & 1, b & 1);
+        let i = ((b >> 1) + self.y0) * self.grid.cols[pa] + (a >> 1) + self.x0;
+        let [x, y] = self.grid.planes[2 * pb + pa][i];
         x.is_finite().then(|| Vector3::new(x, y, 1.0))
+    }
+
+    /// The `n` corner rays of lattice row `j` of the window.
+    #[inline]
+    fn corner_row(&self, j: usize, n: usize) -> &[[f64; 2]] {
+        let start = (j + self.y0) * self.grid.cols[0] + self.x0;
+        &self.grid.planes[0][start..start + n]
     }
 }
 
@@ -354,11 +382,24 @@ pub(crate) fn rasterize(s: &Surfaces, aa: &Antialias, parallel: bool) -> (FloatI
     ];
     let lattice_rays = for_rows(&mut lattice, lw, parallel, |j, row| {
         if let Some(g) = &s.grid {
-            for (i, c) in row.iter_mut().enumerate() {
-                if let Some(v) = g.ray(2 * i, 2 * j) {
+            // The row's rays traced plane by plane: the same hits as `trace`, ray by ray.
+            let rays = g.corner_row(j, lw);
+            let mut hits = RowHits::default();
+            hits.reset(lw);
+            for (i, p) in s.planes.iter().enumerate() {
+                p.hit_row(
+                    rays,
+                    s.ray_boxes[i],
+                    i as u32,
+                    1.0 + DECAL_EPSILON,
+                    &mut hits,
+                );
+            }
+            for (k, (c, &[x, y])) in row.iter_mut().zip(rays).enumerate() {
+                if x.is_finite() {
                     *c = Corner {
-                        ray: [v.x as f32, v.y as f32],
-                        key: s.classify(&s.trace(&v)),
+                        ray: [x as f32, y as f32],
+                        key: s.classify(&hits.get(k)),
                     };
                 }
             }
@@ -387,12 +428,16 @@ pub(crate) fn rasterize(s: &Surfaces, aa: &Antialias, parallel: bool) -> (FloatI
             lattice[(y + 1) * lw + x + 1],
         ]
     };
-    let edge: Vec<bool> = (0..w * h)
-        .map(|k| {
-            let c = corners(k % w, k / w);
-            !aa.adaptive || c.iter().any(|q| q.key != c[0].key)
-        })
-        .collect();
+    let mut edge = vec![!aa.adaptive; w * h];
+    if aa.adaptive {
+        for (y, row) in edge.chunks_mut(w.max(1)).enumerate() {
+            let (top, bottom) = (&lattice[y * lw..(y + 1) * lw], &lattice[(y + 1) * lw..]);
+            for (x, e) in row.iter_mut().enumerate() {
+                let k = top[x].key;
+                *e = top[x + 1].key != k || bottom[x].key != k || bottom[x + 1].key != k;
+            }
+        }
+    }
 
     let pattern = aa.pattern();
     let mut out = FloatImage::filled(w, h, 0.0);
@@ -530,7 +575,14 @@ fn supersample(
     let mut sum = 0.0f64;
     for o in pattern {
         let q = centre + o;
-        let v = match s.ray(q, &start.at(s, q, *o)) {
+        let guess = start.at(s, q, *o);
+        // Newton started from the interpolation moves it by ~1e-4 px at most (the lens is
+        // smooth over a pixel): the fast path takes the interpolation as the ray.
+        let ray = match (s.fast, &start.corners) {
+            (true, Some(_)) => Some(Vector3::new(guess.x, guess.y, 1.0)),
+            _ => s.ray(q, &guess),
+        };
+        let v = match ray {
             Some(v) => v,
             None => {
                 sum += s.background as f64;

@@ -7,6 +7,7 @@ use std::sync::Arc;
 use tagtrail_geometry::{Pose, Rng};
 use tagtrail_image::GrayImage;
 
+use crate::Fidelity;
 use crate::buffer::FloatImage;
 use crate::error::RenderError;
 use crate::raster::{GridView, RasterStats, RayGrid, Surfaces, rasterize};
@@ -34,6 +35,7 @@ pub struct Renderer {
     markers: Vec<Option<PlaneMarkers>>,
     parallel: bool,
     grid: Option<Arc<RayGrid>>,
+    fidelity: Fidelity,
 }
 
 impl Renderer {
@@ -54,6 +56,7 @@ impl Renderer {
             markers,
             parallel: false,
             grid: None,
+            fidelity: Fidelity::Reference,
         })
     }
 
@@ -74,6 +77,17 @@ impl Renderer {
     /// Newton's tolerance.
     pub fn set_ray_grid(&mut self, grid: Option<Arc<RayGrid>>) {
         self.grid = grid;
+    }
+
+    /// Chooses exact or fast rendering (default [`Fidelity::Reference`]); applies to the
+    /// rasteriser and to the degradations of [`render_frame`](Self::render_frame).
+    pub fn set_fidelity(&mut self, fidelity: Fidelity) {
+        self.fidelity = fidelity;
+    }
+
+    /// The fidelity set.
+    pub fn fidelity(&self) -> Fidelity {
+        self.fidelity
     }
 
     /// Moves the camera.
@@ -120,10 +134,10 @@ impl Renderer {
         let (mut signal, stats) = rasterize(&surfaces, &self.scene.antialias, self.parallel);
         self.scene.photometric.apply(&mut signal, self.parallel);
         let frame_seed = Rng::fork(self.scene.seed, frame).next_u64();
-        let image = self
-            .scene
-            .degradations
-            .apply(signal, frame_seed, self.parallel)?;
+        let image =
+            self.scene
+                .degradations
+                .apply_with(signal, frame_seed, self.parallel, self.fidelity)?;
         let truth = self.truth_with(&surfaces, frame, timestamp);
         Ok(Rendered {
             image,
@@ -204,28 +218,59 @@ impl Renderer {
                 let (x0, y0) = grid.offset_of(&s.camera)?;
                 Some(GridView { grid, x0, y0 })
             }),
+            fast: self.fidelity == Fidelity::Fast,
         }
     }
 }
 
-/// The bounding box of a plane's rectangle on the `z = 1` ray plane; `None` (no culling)
-/// when a corner is not in front of the camera, where the projection is unbounded.
+/// The bounding box of a plane's rectangle on the `z = 1` ray plane: rays outside cannot hit
+/// it. A rectangle reaching behind the camera (a floor under it) is first clipped to
+/// `z ≥ z_near = d·1e-6`, `d` the plane's distance from the optical centre: the part cut off
+/// projects beyond `√(d² − z_near²)/z_near ≈ 10⁶` (more than 89.9999° off the axis), where
+/// no camera's ray lies. `None` (no culling) for a plane through the optical centre.
 fn ray_box(t_camera_plane: &Pose, b: [f64; 4]) -> Option<[f64; 4]> {
+    let corners = [(b[0], b[1]), (b[2], b[1]), (b[2], b[3]), (b[0], b[3])]
+        .map(|(x, y)| t_camera_plane * nalgebra::Point3::new(x, y, 0.0));
+    if corners
+        .iter()
+        .any(|p| !(p.coords.iter().all(|c| c.is_finite())))
+    {
+        return None;
+    }
+    let mut projected = Vec::with_capacity(5);
+    if corners.iter().all(|p| p.z > 1e-12) {
+        projected.extend(corners.iter().map(|p| (p.x / p.z, p.y / p.z)));
+    } else {
+        let normal = t_camera_plane.rotation * nalgebra::Vector3::z();
+        let d = normal.dot(&t_camera_plane.translation.vector).abs();
+        if d.is_nan() || d <= 0.0 {
+            return None;
+        }
+        let z_near = d * 1e-6;
+        // Sutherland–Hodgman against the one plane z = z_near.
+        for k in 0..4 {
+            let (p, q) = (corners[k], corners[(k + 1) % 4]);
+            if p.z >= z_near {
+                projected.push((p.x / p.z, p.y / p.z));
+            }
+            if (p.z >= z_near) != (q.z >= z_near) {
+                let t = (z_near - p.z) / (q.z - p.z);
+                let c = p + (q - p) * t;
+                projected.push((c.x / z_near, c.y / z_near));
+            }
+        }
+    }
     let mut bx = [
         f64::INFINITY,
         f64::INFINITY,
         f64::NEG_INFINITY,
         f64::NEG_INFINITY,
     ];
-    for (x, y) in [(b[0], b[1]), (b[2], b[1]), (b[2], b[3]), (b[0], b[3])] {
-        let p = t_camera_plane * nalgebra::Point3::new(x, y, 0.0);
-        if p.z.is_nan() || p.z <= 1e-12 {
-            return None;
-        }
-        let (u, v) = (p.x / p.z, p.y / p.z);
+    for (u, v) in projected {
         bx = [bx[0].min(u), bx[1].min(v), bx[2].max(u), bx[3].max(v)];
     }
     // Widened by a relative hair so that rays on the very edge are still tested exactly.
+    // (An empty box, the plane wholly behind, stays empty: no ray is tested.)
     let pad = 1e-12 * (1.0 + bx.iter().fold(0.0f64, |m, v| m.max(v.abs())));
     Some([bx[0] - pad, bx[1] - pad, bx[2] + pad, bx[3] + pad])
 }

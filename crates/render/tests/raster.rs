@@ -376,3 +376,67 @@ fn nearer_planes_hide_farther_ones_and_backs_are_blank() {
     assert!(!t.markers[0].facing && !t.markers[0].visible && !t.planes[0].facing);
     let _ = Point3::<f64>::origin();
 }
+
+#[test]
+fn fast_fidelity_renders_the_reference_image_up_to_noise_draws() {
+    use tagtrail_render::{Degradations, Fidelity};
+    let camera = strong_barrel();
+    let pose = facing_plane(0.05, 0.02, 0.7)
+        * Pose::from_parts(
+            Translation3::identity(),
+            UnitQuaternion::from_euler_angles(0.4, -0.3, 0.5),
+        );
+    let mut s = scene(camera, vec![marker("DICT_5X5_250", 9, 0.2, 0.06, pose)]);
+    s.antialias.samples = 2;
+    s.degradations = Degradations {
+        blur_sigma: 0.6,
+        motion_length: 3.3,
+        motion_angle: 0.4,
+        ..Degradations::default()
+    };
+    let mut reference = Renderer::new(s.clone(), &Assets::new()).unwrap();
+    reference.set_ray_grid(Some(Arc::new(RayGrid::new(&camera))));
+    let mut fast = reference.clone();
+    fast.set_fidelity(Fidelity::Fast);
+    // Without noise: interpolated supersample rays and the kernel streak change a handful of
+    // pixels (an edge sample on the other side), by rounding elsewhere.
+    let (a, b) = (
+        reference.render().unwrap().image,
+        fast.render().unwrap().image,
+    );
+    let diffs: Vec<u8> = a
+        .as_bytes()
+        .iter()
+        .zip(b.as_bytes())
+        .map(|(p, q)| p.abs_diff(*q))
+        .collect();
+    let changed = diffs.iter().filter(|&&d| d > 1).count();
+    assert!(
+        changed * 1000 < diffs.len(),
+        "{changed} of {} pixels differ by more than 1",
+        diffs.len()
+    );
+    // With noise: other draws of the same distribution, so the difference from the noiseless
+    // image has the same spread (σ = 3 DN read noise here).
+    let mut noisy = s;
+    noisy.degradations.noise_sigma = 3.0;
+    let spread = |f: Fidelity| {
+        let mut r = Renderer::new(noisy.clone(), &Assets::new()).unwrap();
+        r.set_fidelity(f);
+        let img = r.render().unwrap().image;
+        let n = img.as_bytes().len() as f64;
+        let sum: f64 = img
+            .as_bytes()
+            .iter()
+            .zip(a.as_bytes())
+            .map(|(p, q)| (*p as f64 - *q as f64).powi(2))
+            .sum();
+        (sum / n).sqrt()
+    };
+    let (sr, sf) = (spread(Fidelity::Reference), spread(Fidelity::Fast));
+    assert!(
+        (sr - 3.0).abs() < 0.15 && (sf - 3.0).abs() < 0.15,
+        "{sr} {sf}"
+    );
+    assert!((sr - sf).abs() < 0.1, "{sr} {sf}");
+}

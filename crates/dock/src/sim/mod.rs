@@ -91,6 +91,10 @@ pub struct SimConfig {
     /// within 1/8 px, averaged along an edge's length far below the sensor noise; the
     /// renderer's default 6 costs ~2x the whole frame).
     pub antialias_samples: usize,
+    /// Render with [`Fidelity::Fast`](tagtrail_render::Fidelity::Fast) (default true): the
+    /// same scene, optics and noise statistics at a fraction of the cost; false renders the
+    /// reference images.
+    pub fast_render: bool,
     /// Seed of the clutter's shapes (default 11).
     pub scene_seed: u64,
     /// Hard cap on simulated time, s, beyond the controller's own timeout (default 120).
@@ -126,6 +130,7 @@ impl Default for SimConfig {
             noise_sigma: 2.0,
             shot_noise: 0.05,
             antialias_samples: 2,
+            fast_render: true,
             scene_seed: 11,
             time_limit_s: 120.0,
             success_position_m: 0.01,

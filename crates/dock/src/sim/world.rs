@@ -10,8 +10,8 @@ use nalgebra::{Translation3, UnitQuaternion, Vector3};
 use tagtrail_geometry::{CameraModel, Pose, Rng};
 use tagtrail_image::GrayImage;
 use tagtrail_render::{
-    Antialias, Assets, ClutterSpec, Degradations, MarkerTexture, Photometric, Plane, RayGrid,
-    Renderer, Scene, Texture,
+    Antialias, Assets, ClutterSpec, Degradations, Fidelity, MarkerTexture, Photometric, Plane,
+    RayGrid, Renderer, Scene, Texture,
 };
 
 use crate::error::DockError;
@@ -112,6 +112,12 @@ impl World {
         // Every image is the full camera or a window of it: its corner and probe rays are
         // solved once here (≈0.2 s), not in every render.
         renderer.set_ray_grid(Some(std::sync::Arc::new(RayGrid::new(&sim.camera))));
+        let fidelity = if sim.fast_render {
+            Fidelity::Fast
+        } else {
+            Fidelity::Reference
+        };
+        renderer.set_fidelity(fidelity);
         let degradations = Degradations {
             blur_sigma: sim.blur_sigma,
             noise_sigma: sim.noise_sigma,
@@ -152,6 +158,7 @@ impl World {
             d.motion_length = streak.min(50.0);
             d.motion_angle = 0.0;
         }
-        Ok(d.apply(signal, Rng::new(seed).next_u64(), false)?)
+        let fidelity = self.renderer.fidelity();
+        Ok(d.apply_with(signal, Rng::new(seed).next_u64(), false, fidelity)?)
     }
 }
