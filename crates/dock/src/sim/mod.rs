@@ -21,7 +21,7 @@ pub mod world;
 
 pub use batch::{MethodSummary, simulate, summarize};
 pub use kinematics::BaseModel;
-pub use run::{RunResult, run_one};
+pub use run::{RunResult, Step, run_one, run_one_observed};
 
 /// Where runs start: navigation left the robot `offset` from the goal, in a direction within
 /// `max_direction` of the dock's normal (the robot stopped short of the dock or beside it,

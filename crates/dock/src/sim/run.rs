@@ -6,7 +6,7 @@ use std::collections::VecDeque;
 use serde::{Deserialize, Serialize};
 use tagtrail_geometry::Rng;
 
-use crate::command::{Command, Failure, Input, Phase};
+use crate::command::{Command, Failure, Input, Output, Phase};
 use crate::config::DockConfig;
 use crate::error::DockError;
 use crate::frames::{Se2, wrap};
@@ -71,6 +71,28 @@ pub fn start_pose(sim: &SimConfig, goal: &Se2, seed: u64) -> Se2 {
     goal.compose(&offset)
 }
 
+/// One control step as the loop saw it, for an observer of [`run_one_observed`]; taken after
+/// the controller's step, before the base moves.
+#[derive(Debug, Clone, Copy)]
+pub struct Step<'a> {
+    /// Simulated time, s.
+    pub t: f64,
+    /// `T_world_goal`.
+    pub goal: Se2,
+    /// True `T_world_robot`.
+    pub truth: Se2,
+    /// The odometry's `T_odom_robot` (the odometry frame is the world at the start).
+    pub odometry: Se2,
+    /// The frame exposed at this step was lost on the way.
+    pub dropped: bool,
+    /// The window rendered and read at this step (none when dropped or not wanted).
+    pub rendered: Option<Roi>,
+    /// The frame delivered to the controller at this step.
+    pub frame: Option<&'a FrameResult>,
+    /// The controller's output.
+    pub output: &'a Output,
+}
+
 /// Runs one docking with `seed`, reusing `world` and `perception` (reset here).
 pub fn run_one(
     sim: &SimConfig,
@@ -80,6 +102,21 @@ pub fn run_one(
     seed: u64,
     world: &mut World,
     perception: &mut Perception,
+) -> Result<RunResult, DockError> {
+    run_one_observed(sim, cfg, method, run, seed, world, perception, &mut |_| {})
+}
+
+/// [`run_one`], calling `observe` at every control step (`examples/trace` prints them).
+#[allow(clippy::too_many_arguments)]
+pub fn run_one_observed(
+    sim: &SimConfig,
+    cfg: &DockConfig,
+    method: Method,
+    run: usize,
+    seed: u64,
+    world: &mut World,
+    perception: &mut Perception,
+    observe: &mut dyn FnMut(&Step),
 ) -> Result<RunResult, DockError> {
     let t_world_dock = crate::frames::dock_from_marker(&world.t_world_marker);
     let goal = t_world_dock.compose(&cfg.dock.t_dock_goal());
@@ -106,6 +143,7 @@ pub fn run_one(
         last_theta = base.odometry.theta;
         let dropped = events.uniform() < sim.drop_rate;
         let read = docker.wants_frame(t) && perception.will_read();
+        let mut rendered = None;
         if !dropped && !read {
             // Nobody would read a pixel of this image: it is not rendered.
             perception.skip();
@@ -122,16 +160,28 @@ pub fn run_one(
             full_frames += (roi == Roi::full(&sim.camera)) as u32;
             detected += result.dock.is_some() as u32;
             frames_pending.push_back((k + sim.frame_delay_steps, result));
+            rendered = Some(roi);
         }
         // 2. The controller reads odometry and the newest delivered frame.
         let mut frame = None;
         while frames_pending.front().is_some_and(|(due, _)| *due <= k) {
             frame = frames_pending.pop_front().map(|(_, f)| f);
         }
-        let out = docker.step(&Input {
+        let input = Input {
             time: t,
             odometry: Some(base.odometry),
             frame,
+        };
+        let out = docker.step(&input);
+        observe(&Step {
+            t,
+            goal,
+            truth: base.truth,
+            odometry: base.odometry,
+            dropped,
+            rendered,
+            frame: input.frame.as_ref(),
+            output: &out,
         });
         in_flight.push_back((t + sim.command_latency_s, out.command));
         if out.phase.is_final() {
