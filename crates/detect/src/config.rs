@@ -69,7 +69,8 @@ pub struct DecodeConfig {
     /// Keep a marker that nothing but its cell centres confirms: its corners would not refine
     /// and it is too small for the pattern check. Default false: on the rendered suite this
     /// drops 6 of 8 false positives (blobs of 1–2 px cells) for 0.5–3% of the clean sets'
-    /// recall (markers of about a pixel per cell).
+    /// recall (markers of about a pixel per cell). Also keeps a marker whose refined corners
+    /// read another code (`DecodeFailure::Ambiguous`) on its contour's corners.
     pub accept_unverified: bool,
 }
 

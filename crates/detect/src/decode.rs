@@ -130,6 +130,11 @@ pub enum DecodeFailure {
     /// quad is too small for the pattern check (a 7 px blob of noise reads as DICT_4X4_50
     /// id 17). Kept with `DecodeConfig::accept_unverified`.
     Unverified,
+    /// The refined corners read another valid code of the same dictionary: a striped print
+    /// reads as one code after another as the grid moves by a fraction of a cell (a 41 × 22 px
+    /// bar pattern read as DICT_ARUCO_ORIGINAL 982 on its contour and 710 on its edges),
+    /// while a real marker's codes are bits apart. Kept with `DecodeConfig::accept_unverified`.
+    Ambiguous,
 }
 
 /// Reads the quad against every dictionary (grouped by marker size, sampled once per size).

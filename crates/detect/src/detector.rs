@@ -280,6 +280,15 @@ impl Detector {
                     d2.dictionary = decoded.dictionary;
                     d2
                 }
+                // Another valid code a fraction of a cell away: a real marker's codes are
+                // several bits apart, a striped print reads as one code after another.
+                Ok(_) if !cfg.decode.accept_unverified => {
+                    report.rejected.push(Rejected {
+                        corners: order_corners(quad, decoded.rotation),
+                        reason: DecodeFailure::Ambiguous,
+                    });
+                    return;
+                }
                 _ => {
                     corners = *quad;
                     refined = false;

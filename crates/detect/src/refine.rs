@@ -30,10 +30,30 @@ pub fn refine_corners(
     // DICT_7X7_50 marker in the demo); the re-read and the pattern check guard the rest.
     let max_shift = (1.5 * cell).max(3.0);
     for round in 0..cfg.iterations.max(1) {
-        let mut lines = [(Point2::origin(), Vector2::zeros()); 4];
-        for i in 0..4 {
-            lines[i] = fit_edge(img, q[i], q[(i + 1) % 4], cells, cfg, round == 0)?;
+        let mut lines = [None; 4];
+        for (i, line) in lines.iter_mut().enumerate() {
+            *line = fit_edge(img, &q, i, cells, cfg, round == 0);
         }
+        // A very oblique marker's short sides may be too short to fit (a few pixels, a pixel
+        // per cell); they keep their current lines when both long sides fit, so the corners
+        // are at least measured across the long sides.
+        let kept = |i: usize| {
+            lines[i].is_none() && lines[(i + 1) % 4].is_some() && lines[(i + 3) % 4].is_some()
+        };
+        if (0..4).any(|i| lines[i].is_none() && !kept(i)) {
+            return None;
+        }
+        let mut fitted = [(Point2::origin(), Vector2::zeros()); 4];
+        for i in 0..4 {
+            fitted[i] = match lines[i] {
+                Some(l) => l,
+                None => {
+                    let d = q[(i + 1) % 4] - q[i];
+                    (q[i], d / d.norm())
+                }
+            };
+        }
+        let lines = fitted;
         let mut next = q;
         for i in 0..4 {
             // Corner i joins the side ending at it (i-1) and the side starting at it (i).
@@ -46,12 +66,45 @@ pub fn refine_corners(
             break;
         }
     }
+    if let Some(local) = corner_local(img, &q, cells, cfg) {
+        q = local;
+    }
     for i in 0..4 {
         if (q[i] - quad[i]).norm() > max_shift || !q[i].x.is_finite() || !q[i].y.is_finite() {
             return None;
         }
     }
     Some(q)
+}
+
+/// Sides at least this long (px) are fitted again near each end for their corners.
+const LOCAL_MIN_SIDE_PX: f64 = 60.0;
+/// The part of each side, from its end, fitted for that end's corner.
+const LOCAL_SPAN: f64 = 0.5;
+
+/// A lens bends a long side, so its one line meets the next side's line off the corner. Each
+/// corner is recomputed from the halves of its two sides nearest to it (on lines already
+/// centred by the whole-side fits). `None` when a side is short or a half-fit fails.
+fn corner_local(
+    img: &GrayImage,
+    q: &[Point2<f64>; 4],
+    cells: usize,
+    cfg: &RefineConfig,
+) -> Option<[Point2<f64>; 4]> {
+    if (0..4).any(|i| (q[(i + 1) % 4] - q[i]).norm() < LOCAL_MIN_SIDE_PX) {
+        return None;
+    }
+    // halves[i] = (start half, end half) of side i → i+1.
+    let mut halves = [[(Point2::origin(), Vector2::zeros()); 2]; 4];
+    for (i, half) in halves.iter_mut().enumerate() {
+        half[0] = fit_edge_span(img, q, i, cells, cfg, false, Some((0.0, LOCAL_SPAN)))?;
+        half[1] = fit_edge_span(img, q, i, cells, cfg, false, Some((1.0 - LOCAL_SPAN, 1.0)))?;
+    }
+    let mut out = *q;
+    for i in 0..4 {
+        out[i] = intersect(halves[(i + 3) % 4][1], halves[i][0])?;
+    }
+    Some(out)
 }
 
 /// Moves each side of a quad to the steepest rise of its mean profile (a few hundred bilinear
@@ -64,17 +117,7 @@ pub fn snap_quad(
 ) -> Option<[Point2<f64>; 4]> {
     let mut lines = [(Point2::origin(), Vector2::zeros()); 4];
     for i in 0..4 {
-        let (a, b) = (quad[i], quad[(i + 1) % 4]);
-        let ab = b - a;
-        let len = ab.norm();
-        if len < 3.0 {
-            return None;
-        }
-        let d = ab / len;
-        let n_out = Vector2::new(d.y, -d.x);
-        let cell = len / cells as f64;
-        let shift = coarse_edge_offset(img, a, ab, n_out, cell, 0.15);
-        lines[i] = (a + n_out * shift, d);
+        lines[i] = snap_edge(img, quad[i], quad[(i + 1) % 4], cells, 0.15)?;
     }
     let mut out = *quad;
     for i in 0..4 {
@@ -83,18 +126,52 @@ pub fn snap_quad(
     Some(out)
 }
 
-/// Most pixels used per edge; longer edges are subsampled along their length.
-const MAX_EDGE_SAMPLES: usize = 300;
-
-/// The edge line of side `a → b` as (point, unit direction).
-fn fit_edge(
+/// The line of side `a → b` moved to the steepest rise of its mean profile over `t ∈ [t0,
+/// 1 − t0]`.
+fn snap_edge(
     img: &GrayImage,
     a: Point2<f64>,
     b: Point2<f64>,
     cells: usize,
+    t0: f64,
+) -> Option<(Point2<f64>, Vector2<f64>)> {
+    let ab = b - a;
+    let len = ab.norm();
+    if len < 3.0 {
+        return None;
+    }
+    let d = ab / len;
+    let n_out = Vector2::new(d.y, -d.x);
+    let shift = coarse_edge_offset(img, a, ab, n_out, len / cells as f64, t0);
+    Some((a + n_out * shift, d))
+}
+
+/// Most pixels used per edge; longer edges are subsampled along their length.
+const MAX_EDGE_SAMPLES: usize = 300;
+
+/// The edge line of side `i` of quad `q` (`q[i] → q[i+1]`) as (point, unit direction).
+fn fit_edge(
+    img: &GrayImage,
+    q: &[Point2<f64>; 4],
+    i: usize,
+    cells: usize,
     cfg: &RefineConfig,
     coarse: bool,
 ) -> Option<(Point2<f64>, Vector2<f64>)> {
+    fit_edge_span(img, q, i, cells, cfg, coarse, None)
+}
+
+/// As [`fit_edge`] on the part `t ∈ span` of the side only (clipped to the end margins).
+fn fit_edge_span(
+    img: &GrayImage,
+    q: &[Point2<f64>; 4],
+    i: usize,
+    cells: usize,
+    cfg: &RefineConfig,
+    coarse: bool,
+    span: Option<(f64, f64)>,
+) -> Option<(Point2<f64>, Vector2<f64>)> {
+    let (prev, a, b, next) = (q[(i + 3) % 4], q[i], q[(i + 1) % 4], q[(i + 2) % 4]);
     let ab = b - a;
     let len = ab.norm();
     if len < 3.0 {
@@ -103,7 +180,14 @@ fn fit_edge(
     let d = ab / len;
     // Clockwise on screen: the marker is to the right of a → b; n_out points away from it.
     let n_out = Vector2::new(d.y, -d.x);
-    let cell = len / cells as f64;
+    // The cell size across this edge: the quad's depth from it over the cells. On an oblique
+    // marker it is much less than the side's length over the cells, and a band sized by the
+    // latter reaches through the border ring into the inner cells.
+    let depth = [prev, next]
+        .iter()
+        .map(|p| (p - a).dot(&Vector2::new(-d.y, d.x)))
+        .fold(f64::MAX, f64::min);
+    let cell = (depth.min(len) / cells as f64).max(0.0);
     // The band reaches into the black border ring (less than half a cell, so the inner white
     // cells stay out) and further out into the white quiet zone, so that both levels are seen
     // even for markers a few pixels per cell.
@@ -123,12 +207,13 @@ fn fit_edge(
     let a = a + n_out * shift;
     // Pixels of the band, walked line by line across the edge (rows for a mostly horizontal
     // edge, columns for a vertical one) so that the cost follows the band, not its bounding box.
-    let mut samples = band_pixels(img, a, ab, n_out, t0, r_in, r_out);
+    let (t_lo, t_hi) = span.map_or((t0, 1.0 - t0), |(lo, hi)| (lo.max(t0), hi.min(1.0 - t0)));
+    let mut samples = band_pixels(img, a, ab, n_out, (t_lo, t_hi), r_in, r_out);
     if samples.len() < 8 {
         return None;
     }
-    // Coordinates relative to the side's midpoint keep φ and ρ decoupled.
-    let mid = a + ab * 0.5;
+    // Coordinates relative to the band's midpoint keep φ and ρ decoupled.
+    let mid = a + ab * (0.5 * (t_lo + t_hi));
     for s in &mut samples {
         s.0 = Point2::from(s.0 - mid);
     }
@@ -142,14 +227,14 @@ fn fit_edge(
     Some((mid + n * rho, dir))
 }
 
-/// Raw pixels `(centre, value)` of the band `t ∈ [t0, 1−t0]`, `s ∈ [−r_in, r_out]` around the
+/// Raw pixels `(centre, value)` of the band `t ∈ [t_lo, t_hi]`, `s ∈ [−r_in, r_out]` around the
 /// side `a + t·ab`, at most about `MAX_EDGE_SAMPLES` of them (lines are skipped evenly).
 fn band_pixels(
     img: &GrayImage,
     a: Point2<f64>,
     ab: Vector2<f64>,
     n_out: Vector2<f64>,
-    t0: f64,
+    (t_lo, t_hi): (f64, f64),
     r_in: f64,
     r_out: f64,
 ) -> Vec<(Point2<f64>, f64)> {
@@ -163,7 +248,7 @@ fn band_pixels(
         (a.y, a.x, d.y, d.x, n_out.x, img.height(), img.width())
     };
     let (u_start, u_end) = {
-        let (p, q) = (ua + du * len * t0, ua + du * len * (1.0 - t0));
+        let (p, q) = (ua + du * len * t_lo, ua + du * len * t_hi);
         (p.min(q), p.max(q))
     };
     let lines = (u_end - u_start).max(0.0) as usize + 1;
@@ -190,7 +275,7 @@ fn band_pixels(
             let rel = p - a;
             let t = rel.dot(&d) / len;
             let sd = rel.dot(&n_out);
-            if t >= t0 && t <= 1.0 - t0 && sd >= -r_in && sd <= r_out {
+            if t >= t_lo && t <= t_hi && sd >= -r_in && sd <= r_out {
                 out.push((p, img.get(x, y) as f64));
             }
         }
@@ -435,6 +520,106 @@ mod tests {
             }
         }
         GrayImage::from_vec(w, w, data).unwrap()
+    }
+
+    /// A marker of `m×m` cells (black border, inner cells by `white(r, c)`) whose corners map
+    /// to `ideal` after `undistort` (image → ideal plane), area-sampled with `ss²` samples.
+    fn render_marker(
+        size: usize,
+        ideal: [Point2<f64>; 4],
+        m: usize,
+        white: &dyn Fn(usize, usize) -> bool,
+        undistort: &dyn Fn(Point2<f64>) -> Point2<f64>,
+        ss: usize,
+    ) -> GrayImage {
+        let mf = m as f64;
+        let unit = [
+            Point2::new(0.0, 0.0),
+            Point2::new(mf, 0.0),
+            Point2::new(mf, mf),
+            Point2::new(0.0, mf),
+        ];
+        let to_grid = tagtrail_geometry::Homography::from_4_points(&ideal, &unit).unwrap();
+        let mut data = vec![0u8; size * size];
+        for py in 0..size {
+            for px in 0..size {
+                let mut dark = 0usize;
+                for sy in 0..ss {
+                    for sx in 0..ss {
+                        let x = px as f64 - 0.5 + (sx as f64 + 0.5) / ss as f64;
+                        let y = py as f64 - 0.5 + (sy as f64 + 0.5) / ss as f64;
+                        let g = to_grid.apply(&undistort(Point2::new(x, y))).unwrap();
+                        if g.x >= 0.0 && g.y >= 0.0 && g.x < mf && g.y < mf {
+                            let (r, c) = (g.y as usize, g.x as usize);
+                            let inner = r > 0 && c > 0 && r < m - 1 && c < m - 1;
+                            dark += !(inner && white(r - 1, c - 1)) as usize;
+                        }
+                    }
+                }
+                let f = dark as f64 / (ss * ss) as f64;
+                data[py * size + px] = (230.0 - f * 210.0).round() as u8;
+            }
+        }
+        GrayImage::from_vec(size, size, data).unwrap()
+    }
+
+    fn assert_near(got: &[Point2<f64>; 4], want: &[Point2<f64>; 4], tol: f64) {
+        for i in 0..4 {
+            let err = (got[i] - want[i]).norm();
+            assert!(
+                err < tol,
+                "corner {i}: error {err:.3} px ({:?} vs {:?})",
+                got[i],
+                want[i]
+            );
+        }
+    }
+
+    /// A marker seen nearly edge-on: 40 px long sides, 12 px across, so 2 px per cell across
+    /// the long sides but 6.7 px along them. A band sized by the side's length reaches
+    /// through the border ring into the white inner cells and pulls the long sides inwards.
+    #[test]
+    fn an_oblique_marker_is_measured_across_its_long_sides() {
+        let p = |x: f64, y: f64| Point2::new(x, y);
+        let corners = [p(30.2, 20.4), p(70.1, 27.3), p(66.4, 39.1), p(26.6, 32.0)];
+        let checker = |r: usize, c: usize| (r + c).is_multiple_of(2);
+        let img = render_marker(100, corners, 6, &checker, &|q| q, 8);
+        let start: [Point2<f64>; 4] = std::array::from_fn(|i| corners[i] + Vector2::new(0.4, 0.3));
+        let got = refine_corners(&img, &start, 6, &RefineConfig::default()).unwrap();
+        assert_near(&got, &corners, 0.1);
+    }
+
+    /// Barrel distortion bends a 180 px marker's sides by ~0.5 px: the corners must come
+    /// from the ends of the sides, not from the lines through their middles.
+    #[test]
+    fn a_lens_bent_marker_has_its_corners_at_the_ends_of_its_sides() {
+        let centre = Vector2::new(260.0, 260.0);
+        let (f, k) = (300.0, 0.02);
+        let distort = |q: Point2<f64>| {
+            let v = q.coords - centre;
+            Point2::from(centre + v * (1.0 + k * v.norm_squared() / (f * f)))
+        };
+        let undistort = |q: Point2<f64>| {
+            let v = q.coords - centre;
+            let mut u = v;
+            for _ in 0..30 {
+                u = v / (1.0 + k * u.norm_squared() / (f * f));
+            }
+            Point2::from(centre + u)
+        };
+        let p = |x: f64, y: f64| Point2::new(x, y);
+        let ideal = [
+            p(45.3, 50.2),
+            p(222.7, 44.6),
+            p(228.1, 221.9),
+            p(50.6, 227.5),
+        ];
+        let want = ideal.map(distort);
+        let checker = |r: usize, c: usize| (r + 2 * c).is_multiple_of(3);
+        let img = render_marker(280, ideal, 6, &checker, &undistort, 4);
+        let start: [Point2<f64>; 4] = std::array::from_fn(|i| want[i] + Vector2::new(-0.5, 0.6));
+        let got = refine_corners(&img, &start, 6, &RefineConfig::default()).unwrap();
+        assert_near(&got, &want, 0.15);
     }
 
     #[test]

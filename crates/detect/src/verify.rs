@@ -73,7 +73,6 @@ pub fn check_pattern(img: &GrayImage, quad: &[Point2<f64>; 4], m: usize) -> Opti
     if guard >= 0.5 {
         return Some(PatternCheck::default());
     }
-    let guard2 = guard * guard;
     let (w, h) = (img.width() as i64, img.height() as i64);
     let x0 = quad.iter().map(|p| p.x).fold(f64::MAX, f64::min).floor() as i64;
     let x1 = quad.iter().map(|p| p.x).fold(f64::MIN, f64::max).ceil() as i64;
@@ -84,30 +83,48 @@ pub fn check_pattern(img: &GrayImage, quad: &[Point2<f64>; 4], m: usize) -> Opti
         (r >= 0 && c >= 0 && r < m as i64 && c < m as i64)
             .then(|| white[r as usize * m + c as usize])
     };
+    let hm = |r: usize, c: usize| to_grid[(r, c)];
     let (mut judged, mut wrong) = (0usize, 0usize);
     for y in y0.max(0)..=y1.min(h - 1) {
         for x in x0.max(0)..=x1.min(w - 1) {
             let (xf, yf) = (x as f64, y as f64);
-            let zw = to_grid[(2, 0)] * xf + to_grid[(2, 1)] * yf + to_grid[(2, 2)];
-            let u = (to_grid[(0, 0)] * xf + to_grid[(0, 1)] * yf + to_grid[(0, 2)]) / zw;
-            let v = (to_grid[(1, 0)] * xf + to_grid[(1, 1)] * yf + to_grid[(1, 2)]) / zw;
+            let zw = hm(2, 0) * xf + hm(2, 1) * yf + hm(2, 2);
+            let u = (hm(0, 0) * xf + hm(0, 1) * yf + hm(0, 2)) / zw;
+            let v = (hm(1, 0) * xf + hm(1, 1) * yf + hm(1, 2)) / zw;
             if !(u > 0.0 && v > 0.0 && u < mf && v < mf) {
                 continue;
             }
             let (c, r) = (u.floor() as i64, v.floor() as i64);
             let (fu, fv) = (u - c as f64, v - r as f64);
             let me = white[r as usize * m + c as usize];
+            // The guard in grid units along each axis, from the local scale: an oblique
+            // marker's cells are longer one way, and a guard sized by its short side would
+            // leave a misplaced hole of the long way unjudged.
+            // Squared, so no square root per pixel.
+            let grad2 = |row: usize, g: f64| {
+                let (gx, gy) = (hm(row, 0) - g * hm(2, 0), hm(row, 1) - g * hm(2, 1));
+                (gx * gx + gy * gy) / (zw * zw)
+            };
+            let cells2 = EDGE_GUARD_CELLS * EDGE_GUARD_CELLS;
+            let px2 = EDGE_GUARD_PX * EDGE_GUARD_PX;
+            let gu2 = (px2 * grad2(0, u)).max(cells2);
+            let gv2 = (px2 * grad2(1, v)).max(cells2);
             // Too near an edge of the expected pattern (a neighbour of the other colour, or
             // the outside of the marker, which may be anything)?
-            let near = |dr: i64, dc: i64, d: f64| {
-                d < guard && cell_white(r + dr, c + dc).is_none_or(|n| n != me)
+            let near = |dr: i64, dc: i64, d: f64, g2: f64| {
+                d * d < g2 && cell_white(r + dr, c + dc).is_none_or(|n| n != me)
             };
-            if near(0, -1, fu) || near(0, 1, 1.0 - fu) || near(-1, 0, fv) || near(1, 0, 1.0 - fv) {
+            if near(0, -1, fu, gu2)
+                || near(0, 1, 1.0 - fu, gu2)
+                || near(-1, 0, fv, gv2)
+                || near(1, 0, 1.0 - fv, gv2)
+            {
                 continue;
             }
             // Diagonal neighbours matter at the corners of cells.
             let corner = |dr: i64, dc: i64, a: f64, b: f64| {
-                a * a + b * b < guard2 && cell_white(r + dr, c + dc).is_none_or(|n| n != me)
+                a * a / gu2 + b * b / gv2 < 1.0
+                    && cell_white(r + dr, c + dc).is_none_or(|n| n != me)
             };
             if corner(-1, -1, fu, fv)
                 || corner(-1, 1, 1.0 - fu, fv)

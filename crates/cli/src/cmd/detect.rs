@@ -142,6 +142,8 @@ fn detect_one(
                 "corners": d.corners.iter().map(|c| [c.x, c.y]).collect::<Vec<_>>(),
                 "hamming": d.hamming,
                 "refined": d.refined,
+                "margin": d.margin,
+                "pattern": {"judged": d.pattern.judged, "wrong": d.pattern.wrong},
             })
         })
         .collect();
