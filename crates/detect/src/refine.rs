@@ -496,32 +496,6 @@ fn intersect(
 mod tests {
     use super::*;
 
-    /// A black square with exact area-coverage anti-aliasing on white.
-    fn render_square(w: usize, corners: [Point2<f64>; 4], ss: usize) -> GrayImage {
-        let inside = |x: f64, y: f64| {
-            (0..4).all(|i| {
-                let (a, b) = (corners[i], corners[(i + 1) % 4]);
-                (b - a).x * (y - a.y) - (b - a).y * (x - a.x) >= 0.0
-            })
-        };
-        let mut data = vec![0u8; w * w];
-        for py in 0..w {
-            for px in 0..w {
-                let mut cover = 0usize;
-                for sy in 0..ss {
-                    for sx in 0..ss {
-                        let x = px as f64 - 0.5 + (sx as f64 + 0.5) / ss as f64;
-                        let y = py as f64 - 0.5 + (sy as f64 + 0.5) / ss as f64;
-                        cover += inside(x, y) as usize;
-                    }
-                }
-                let f = cover as f64 / (ss * ss) as f64;
-                data[py * w + px] = (230.0 - f * 210.0).round() as u8;
-            }
-        }
-        GrayImage::from_vec(w, w, data).unwrap()
-    }
-
     /// A marker of `m×m` cells (black border, inner cells by `white(r, c)`) whose corners map
     /// to `ideal` after `undistort` (image → ideal plane), area-sampled with `ss²` samples.
     fn render_marker(
@@ -634,7 +608,7 @@ mod tests {
             let r = Vector2::new(v.x * a.cos() - v.y * a.sin(), v.x * a.sin() + v.y * a.cos());
             c + r
         });
-        let img = render_square(80, corners, 16);
+        let img = render_marker(80, corners, 1, &|_, _| false, &|q| q, 16);
         let noisy: [Point2<f64>; 4] = std::array::from_fn(|i| corners[i] + Vector2::new(0.7, -0.6));
         let cfg = RefineConfig {
             max_profile_px: 3.0,
