@@ -12,16 +12,21 @@ use crate::config::DecodeConfig;
 /// error of a quarter cell still reads the right cell.
 const SAMPLES: usize = 3;
 
-/// The cell means of a quad read as an `m×m` grid (`m` = bits + 2·border), row-major from the
-/// quad's first corner, which is the grid's top-left.
-pub fn sample_cells(img: &GrayImage, quad: &[Point2<f64>; 4], m: usize) -> Option<Vec<f64>> {
+/// The corners TL, TR, BR, BL of an `m×m` cell grid in cell units.
+pub(crate) fn grid_square(m: usize) -> [Point2<f64>; 4] {
     let mf = m as f64;
-    let square = [
+    [
         Point2::new(0.0, 0.0),
         Point2::new(mf, 0.0),
         Point2::new(mf, mf),
         Point2::new(0.0, mf),
-    ];
+    ]
+}
+
+/// The cell means of a quad read as an `m×m` grid (`m` = bits + 2·border), row-major from the
+/// quad's first corner, which is the grid's top-left.
+pub fn sample_cells(img: &GrayImage, quad: &[Point2<f64>; 4], m: usize) -> Option<Vec<f64>> {
+    let square = grid_square(m);
     let h = Homography::from_4_points(&square, quad).ok()?.0;
     let (w, hgt) = (img.width(), img.height());
     if w < 2 || hgt < 2 {

@@ -30,30 +30,21 @@ pub fn refine_corners(
     // DICT_7X7_50 marker in the demo); the re-read and the pattern check guard the rest.
     let max_shift = (1.5 * cell).max(3.0);
     for round in 0..cfg.iterations.max(1) {
-        let mut lines = [None; 4];
-        for (i, line) in lines.iter_mut().enumerate() {
-            *line = fit_edge(img, &q, i, cells, cfg, round == 0);
-        }
-        // A very oblique marker's short sides may be too short to fit (a few pixels, a pixel
-        // per cell); they keep their current lines when both long sides fit, so the corners
-        // are at least measured across the long sides.
-        let kept = |i: usize| {
-            lines[i].is_none() && lines[(i + 1) % 4].is_some() && lines[(i + 3) % 4].is_some()
-        };
-        if (0..4).any(|i| lines[i].is_none() && !kept(i)) {
-            return None;
-        }
-        let mut fitted = [(Point2::origin(), Vector2::zeros()); 4];
+        let fits: [_; 4] = std::array::from_fn(|i| fit_edge(img, &q, i, cells, cfg, round == 0));
+        let mut lines = [(Point2::origin(), Vector2::zeros()); 4];
         for i in 0..4 {
-            fitted[i] = match lines[i] {
+            lines[i] = match fits[i] {
                 Some(l) => l,
-                None => {
+                // A very oblique marker's short sides may be too short to fit (a few pixels, a
+                // pixel per cell); they keep their current lines when both long sides fit, so
+                // the corners are at least measured across the long sides.
+                None if fits[(i + 1) % 4].is_some() && fits[(i + 3) % 4].is_some() => {
                     let d = q[(i + 1) % 4] - q[i];
                     (q[i], d / d.norm())
                 }
+                None => return None,
             };
         }
-        let lines = fitted;
         let mut next = q;
         for i in 0..4 {
             // Corner i joins the side ending at it (i-1) and the side starting at it (i).
@@ -135,15 +126,34 @@ fn snap_edge(
     cells: usize,
     t0: f64,
 ) -> Option<(Point2<f64>, Vector2<f64>)> {
+    let Side { ab, len, d, n_out } = side_axes(a, b)?;
+    let shift = coarse_edge_offset(img, a, ab, n_out, len / cells as f64, t0);
+    Some((a + n_out * shift, d))
+}
+
+/// Side `a → b`: its vector, length, unit direction and outward normal (clockwise on
+/// screen, the marker is to the right of a → b; the normal points away from it).
+struct Side {
+    ab: Vector2<f64>,
+    len: f64,
+    d: Vector2<f64>,
+    n_out: Vector2<f64>,
+}
+
+/// `None` for a side under 3 px.
+fn side_axes(a: Point2<f64>, b: Point2<f64>) -> Option<Side> {
     let ab = b - a;
     let len = ab.norm();
     if len < 3.0 {
         return None;
     }
     let d = ab / len;
-    let n_out = Vector2::new(d.y, -d.x);
-    let shift = coarse_edge_offset(img, a, ab, n_out, len / cells as f64, t0);
-    Some((a + n_out * shift, d))
+    Some(Side {
+        ab,
+        len,
+        d,
+        n_out: Vector2::new(d.y, -d.x),
+    })
 }
 
 /// Most pixels used per edge; longer edges are subsampled along their length.
@@ -172,14 +182,7 @@ fn fit_edge_span(
     span: Option<(f64, f64)>,
 ) -> Option<(Point2<f64>, Vector2<f64>)> {
     let (prev, a, b, next) = (q[(i + 3) % 4], q[i], q[(i + 1) % 4], q[(i + 2) % 4]);
-    let ab = b - a;
-    let len = ab.norm();
-    if len < 3.0 {
-        return None;
-    }
-    let d = ab / len;
-    // Clockwise on screen: the marker is to the right of a → b; n_out points away from it.
-    let n_out = Vector2::new(d.y, -d.x);
+    let Side { ab, len, d, n_out } = side_axes(a, b)?;
     // The cell size across this edge: the quad's depth from it over the cells. On an oblique
     // marker it is much less than the side's length over the cells, and a band sized by the
     // latter reaches through the border ring into the inner cells.
@@ -507,12 +510,7 @@ mod tests {
         ss: usize,
     ) -> GrayImage {
         let mf = m as f64;
-        let unit = [
-            Point2::new(0.0, 0.0),
-            Point2::new(mf, 0.0),
-            Point2::new(mf, mf),
-            Point2::new(0.0, mf),
-        ];
+        let unit = crate::decode::grid_square(m);
         let to_grid = tagtrail_geometry::Homography::from_4_points(&ideal, &unit).unwrap();
         let mut data = vec![0u8; size * size];
         for py in 0..size {

@@ -10,7 +10,7 @@ use nalgebra::Point2;
 use tagtrail_geometry::Homography;
 use tagtrail_image::GrayImage;
 
-use crate::decode::{otsu, sample_cells};
+use crate::decode::{grid_square, otsu, sample_cells};
 
 /// What the pixels inside the quad say about the decoded cell pattern (the default: nothing
 /// judged).
@@ -57,12 +57,7 @@ pub fn check_pattern(img: &GrayImage, quad: &[Point2<f64>; 4], m: usize) -> Opti
     let contrast = hi - lo;
     let white: Vec<bool> = cells.iter().map(|&v| v > t).collect();
     let mf = m as f64;
-    let square = [
-        Point2::new(0.0, 0.0),
-        Point2::new(mf, 0.0),
-        Point2::new(mf, mf),
-        Point2::new(0.0, mf),
-    ];
+    let square = grid_square(m);
     // Image → grid coordinates.
     let to_grid = Homography::from_4_points(quad, &square).ok()?.0;
     let side = (0..4)
@@ -84,6 +79,8 @@ pub fn check_pattern(img: &GrayImage, quad: &[Point2<f64>; 4], m: usize) -> Opti
             .then(|| white[r as usize * m + c as usize])
     };
     let hm = |r: usize, c: usize| to_grid[(r, c)];
+    const PX2: f64 = EDGE_GUARD_PX * EDGE_GUARD_PX;
+    const CELLS2: f64 = EDGE_GUARD_CELLS * EDGE_GUARD_CELLS;
     let (mut judged, mut wrong) = (0usize, 0usize);
     for y in y0.max(0)..=y1.min(h - 1) {
         for x in x0.max(0)..=x1.min(w - 1) {
@@ -105,10 +102,8 @@ pub fn check_pattern(img: &GrayImage, quad: &[Point2<f64>; 4], m: usize) -> Opti
                 let (gx, gy) = (hm(row, 0) - g * hm(2, 0), hm(row, 1) - g * hm(2, 1));
                 (gx * gx + gy * gy) / (zw * zw)
             };
-            let cells2 = EDGE_GUARD_CELLS * EDGE_GUARD_CELLS;
-            let px2 = EDGE_GUARD_PX * EDGE_GUARD_PX;
-            let gu2 = (px2 * grad2(0, u)).max(cells2);
-            let gv2 = (px2 * grad2(1, v)).max(cells2);
+            let gu2 = (PX2 * grad2(0, u)).max(CELLS2);
+            let gv2 = (PX2 * grad2(1, v)).max(CELLS2);
             // Too near an edge of the expected pattern (a neighbour of the other colour, or
             // the outside of the marker, which may be anything)?
             let near = |dr: i64, dc: i64, d: f64, g2: f64| {
