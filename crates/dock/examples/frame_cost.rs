@@ -12,22 +12,11 @@
 use std::path::PathBuf;
 
 use tagtrail_dock::frames::Se2;
-use tagtrail_dock::sim::SimConfig;
 use tagtrail_dock::sim::world::World;
+use tagtrail_dock::sim::{SimConfig, thread_cpu};
 use tagtrail_dock::{DockConfig, Perception, PerceptionConfig, Roi};
 use tagtrail_image::GrayImage;
 use tagtrail_markers::Dictionary;
-
-/// This thread's CPU time, s.
-fn thread_cpu() -> f64 {
-    let mut t = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: clock_gettime writes one timespec through a valid pointer.
-    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) };
-    t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
-}
 
 /// Mean CPU seconds of `f` over `reps` calls.
 fn cost<T>(reps: usize, mut f: impl FnMut() -> T) -> (f64, T) {

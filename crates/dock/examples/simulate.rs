@@ -2,19 +2,8 @@
 //! `cargo run --release -p tagtrail-dock --example simulate -- [runs] [seed] [method]
 //! [reference]` (`reference`: `SimConfig::fast_render` off, the reference renderer).
 
-use tagtrail_dock::sim::{SimConfig, batch, simulate, summarize};
+use tagtrail_dock::sim::{SimConfig, batch, simulate, summarize, thread_cpu};
 use tagtrail_dock::{DockConfig, Method, PerceptionConfig};
-
-/// This thread's CPU time, s.
-fn thread_cpu() -> f64 {
-    let mut t = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: clock_gettime writes one timespec through a valid pointer.
-    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) };
-    t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
-}
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);

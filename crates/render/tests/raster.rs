@@ -10,7 +10,7 @@ use nalgebra::{Point2, Point3, Translation3, UnitQuaternion, Vector3};
 use tagtrail_geometry::{CameraModel, Distortion, Pose};
 use tagtrail_image::GrayImage;
 use tagtrail_markers::Dictionary;
-use tagtrail_render::{Antialias, Assets, FloatImage, Plane, RayGrid, Renderer, Texture};
+use tagtrail_render::{Antialias, Assets, FloatImage, Plane, RayGrid, Renderer, Scene, Texture};
 
 #[test]
 fn fronto_parallel_marker_cells_read_back_exactly() {
@@ -224,15 +224,20 @@ fn window_difference(a: &FloatImage, b: &FloatImage, x0: usize, y0: usize) -> f3
     worst
 }
 
-#[test]
-fn a_ray_grid_renders_the_same_image_whole_and_in_windows() {
-    let camera = strong_barrel();
+/// A DICT_5X5_250 marker turned on all three axes in front of `camera`.
+fn tilted_marker_scene(camera: CameraModel) -> Scene {
     let pose = facing_plane(0.05, 0.02, 0.7)
         * Pose::from_parts(
             Translation3::identity(),
             UnitQuaternion::from_euler_angles(0.4, -0.3, 0.5),
         );
-    let s = scene(camera, vec![marker("DICT_5X5_250", 9, 0.2, 0.06, pose)]);
+    scene(camera, vec![marker("DICT_5X5_250", 9, 0.2, 0.06, pose)])
+}
+
+#[test]
+fn a_ray_grid_renders_the_same_image_whole_and_in_windows() {
+    let camera = strong_barrel();
+    let s = tilted_marker_scene(camera);
     let plain = Renderer::new(s, &Assets::new()).unwrap();
     let mut gridded = plain.clone();
     gridded.set_ray_grid(Some(Arc::new(RayGrid::new(&camera))));
@@ -381,12 +386,7 @@ fn nearer_planes_hide_farther_ones_and_backs_are_blank() {
 fn fast_fidelity_renders_the_reference_image_up_to_noise_draws() {
     use tagtrail_render::{Degradations, Fidelity};
     let camera = strong_barrel();
-    let pose = facing_plane(0.05, 0.02, 0.7)
-        * Pose::from_parts(
-            Translation3::identity(),
-            UnitQuaternion::from_euler_angles(0.4, -0.3, 0.5),
-        );
-    let mut s = scene(camera, vec![marker("DICT_5X5_250", 9, 0.2, 0.06, pose)]);
+    let mut s = tilted_marker_scene(camera);
     s.antialias.samples = 2;
     s.degradations = Degradations {
         blur_sigma: 0.6,

@@ -9,7 +9,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use tagtrail_dock::sim::report::{report_html, table_rows};
-use tagtrail_dock::sim::{SimConfig, batch, simulate, summarize};
+use tagtrail_dock::sim::{SimConfig, batch, simulate, summarize, thread_cpu};
 use tagtrail_dock::{DockConfig, Method, PerceptionConfig};
 
 /// Arguments of `tagtrail dock`.
@@ -115,17 +115,6 @@ fn simulate_cmd(a: SimulateArgs) -> Result<i32> {
         std::fs::write(path, html).with_context(|| format!("writing {}", path.display()))?;
     }
     Ok(0)
-}
-
-/// This thread's CPU time, s: the cost of a docking on a machine others share.
-fn thread_cpu() -> f64 {
-    let mut t = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: clock_gettime writes one timespec through a valid pointer.
-    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) };
-    t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
 }
 
 fn print_table(rows: &[Vec<String>]) {

@@ -28,6 +28,18 @@ pub fn run_seed(seed: u64, index: usize) -> u64 {
 /// per-thread CPU clock): on a shared machine, wall time says little about the cost.
 pub type ThreadClock = dyn Fn() -> f64 + Sync;
 
+/// The OS's CPU clock of the calling thread, s (POSIX `CLOCK_THREAD_CPUTIME_ID`): the
+/// [`ThreadClock`] the CLI and the examples pass.
+pub fn thread_cpu() -> f64 {
+    let mut t = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime writes one timespec through a valid pointer.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) };
+    t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
+}
+
 /// Runs `runs` dockings of `method` on the rayon pool. Also returns the wall time, s. With
 /// `clock`, each run's `cpu_s` is the thread CPU time it took.
 pub fn simulate(

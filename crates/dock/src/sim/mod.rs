@@ -19,7 +19,7 @@ pub mod run;
 /// The rendered world.
 pub mod world;
 
-pub use batch::{MethodSummary, simulate, summarize};
+pub use batch::{MethodSummary, simulate, summarize, thread_cpu};
 pub use kinematics::BaseModel;
 pub use run::{RunResult, Step, run_one, run_one_observed};
 
