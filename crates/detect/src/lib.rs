@@ -15,6 +15,8 @@ pub mod decode;
 pub mod detector;
 /// Errors.
 pub mod error;
+/// Joint fit of a small marker's outline.
+mod outline;
 /// Annotated pictures of detections.
 pub mod overlay;
 /// Polygon approximation of contours and quad filters.

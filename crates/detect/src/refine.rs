@@ -59,6 +59,9 @@ pub fn refine_corners(
     }
     if let Some(local) = corner_local(img, &q, cells, cfg) {
         q = local;
+    } else if let Some(joint) = crate::outline::fit_outline(img, &q, cells, cfg) {
+        // Small markers: their sides' ends, left out above, hold the corners.
+        q = joint;
     }
     for i in 0..4 {
         if (q[i] - quad[i]).norm() > max_shift || !q[i].x.is_finite() || !q[i].y.is_finite() {
@@ -349,7 +352,7 @@ fn coarse_edge_offset(
 /// this fits an axis-aligned sharp edge (one intermediate pixel per row) without bias.
 /// `inv_sigma` is `1/σ` (one division per fit evaluation rather than two per sample).
 #[inline]
-fn ramp(s: f64, sigma: f64, inv_sigma: f64) -> (f64, f64, f64) {
+pub(crate) fn ramp(s: f64, sigma: f64, inv_sigma: f64) -> (f64, f64, f64) {
     let a = (s + 0.5) * inv_sigma;
     let b = (s - 0.5) * inv_sigma;
     let (ca, pa) = norm_cdf_pdf(a);
@@ -482,7 +485,7 @@ fn valid(x: &Vector5<f64>, r_in: f64, r_out: f64) -> Option<(f64, f64)> {
         .then_some((x[0], x[1]))
 }
 
-fn intersect(
+pub(crate) fn intersect(
     (p, u): (Point2<f64>, Vector2<f64>),
     (q, v): (Point2<f64>, Vector2<f64>),
 ) -> Option<Point2<f64>> {
@@ -559,6 +562,40 @@ mod tests {
         let start: [Point2<f64>; 4] = std::array::from_fn(|i| corners[i] + Vector2::new(0.4, 0.3));
         let got = refine_corners(&img, &start, 6, &RefineConfig::default()).unwrap();
         assert_near(&got, &corners, 0.1);
+    }
+
+    /// A small sheared marker (16 px sides, 38° corners, as on a slanted surface seen
+    /// obliquely): the per-side fits leave out each side's ends, which is where the acute
+    /// corners are, and miss them by 0.3-0.5 px. The outline fit measures the corners too.
+    #[test]
+    fn a_small_sheared_markers_acute_corners_are_measured() {
+        let p = |x: f64, y: f64| Point2::new(x, y);
+        let corners = [
+            p(39.37, 14.64),
+            p(38.86, 30.31),
+            p(29.14, 42.86),
+            p(29.59, 27.15),
+        ];
+        let white = |r: usize, c: usize| (r * 3 + c) % 4 == 1;
+        let img = render_marker(60, corners, 6, &white, &|q| q, 8);
+        let start: [Point2<f64>; 4] = std::array::from_fn(|i| corners[i] + Vector2::new(0.3, -0.3));
+        let got = refine_corners(&img, &start, 6, &RefineConfig::default()).unwrap();
+        assert_near(&got, &corners, 0.12);
+    }
+
+    /// A 15 px marker seen edge-on (7 px short sides, 2.5 px per cell across): its short
+    /// sides are too short for a fit of their own; the outline fit places them from the
+    /// corners' pixels.
+    #[test]
+    fn a_small_edge_on_markers_short_sides_are_measured() {
+        let p = |x: f64, y: f64| Point2::new(x, y);
+        let corners = [p(20.3, 20.6), p(35.1, 23.2), p(33.9, 30.1), p(19.4, 27.4)];
+        let white = |r: usize, c: usize| (r + c).is_multiple_of(3);
+        let img = render_marker(56, corners, 6, &white, &|q| q, 8);
+        let start: [Point2<f64>; 4] =
+            std::array::from_fn(|i| corners[i] + Vector2::new(-0.3, 0.25));
+        let got = refine_corners(&img, &start, 6, &RefineConfig::default()).unwrap();
+        assert_near(&got, &corners, 0.12);
     }
 
     /// Barrel distortion bends a 180 px marker's sides by ~0.5 px: the corners must come

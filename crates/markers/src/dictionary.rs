@@ -191,30 +191,50 @@ impl Dictionary {
         // rot^r(code) = observed  ⇔  code = rot^(4−r)(observed): rotate the observation once
         // instead of every code.
         let o = rotations(observed, self.marker_size);
-        let mut best: Option<Match> = None;
-        for (id, &code) in self.codes.iter().enumerate() {
-            let mut distance = u32::MAX;
-            let mut rotation = 0u8;
-            for r in 0..4 {
-                let d = hamming(code, o[(4 - r) % 4]);
-                if d < distance {
-                    distance = d;
-                    rotation = r as u8;
-                }
-            }
-            if distance <= max_errors && best.is_none_or(|b| distance < b.distance) {
-                best = Some(Match {
-                    id,
-                    rotation,
-                    distance,
-                });
-                if distance == 0 {
-                    break;
-                }
+        // The scan is a popcount per code and rotation, and baseline x86-64 has no POPCNT
+        // instruction (a dozen instructions each instead): use it where the CPU has it.
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("popcnt") {
+            // SAFETY: the CPU supports POPCNT, checked just above.
+            return unsafe { closest_popcnt(&self.codes, &o, max_errors) };
+        }
+        closest(&self.codes, &o, max_errors)
+    }
+}
+
+/// The closest code to any of the observation's rotations `o`, within `max_errors`.
+#[inline(always)]
+fn closest(codes: &[u64], o: &[u64; 4], max_errors: u32) -> Option<Match> {
+    let mut best: Option<Match> = None;
+    for (id, &code) in codes.iter().enumerate() {
+        let mut distance = u32::MAX;
+        let mut rotation = 0u8;
+        for r in 0..4 {
+            let d = hamming(code, o[(4 - r) % 4]);
+            if d < distance {
+                distance = d;
+                rotation = r as u8;
             }
         }
-        best
+        if distance <= max_errors && best.is_none_or(|b| distance < b.distance) {
+            best = Some(Match {
+                id,
+                rotation,
+                distance,
+            });
+            if distance == 0 {
+                break;
+            }
+        }
     }
+    best
+}
+
+/// [`closest`] compiled with the POPCNT instruction.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "popcnt")]
+unsafe fn closest_popcnt(codes: &[u64], o: &[u64; 4], max_errors: u32) -> Option<Match> {
+    closest(codes, o, max_errors)
 }
 
 /// Hamming distance between two codes.
