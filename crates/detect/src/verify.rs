@@ -91,7 +91,9 @@ pub fn check_pattern(img: &GrayImage, quad: &[Point2<f64>; 4], m: usize) -> Opti
             if !(u > 0.0 && v > 0.0 && u < mf && v < mf) {
                 continue;
             }
-            let (c, r) = (u.floor() as i64, v.floor() as i64);
+            // u, v > 0: truncation is the floor, and cheaper (no rounding instruction on
+            // baseline x86-64).
+            let (c, r) = (u as i64, v as i64);
             let (fu, fv) = (u - c as f64, v - r as f64);
             let me = white[r as usize * m + c as usize];
             // The guard in grid units along each axis, from the local scale: an oblique

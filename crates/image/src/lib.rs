@@ -133,8 +133,10 @@ impl GrayImage {
         let ym = (self.height - 1) as f64;
         let x = x.clamp(0.0, xm);
         let y = y.clamp(0.0, ym);
-        let x0 = x.floor() as usize;
-        let y0 = y.floor() as usize;
+        // Truncation is the floor here (x, y ≥ 0), without a call to a software floor on
+        // baseline x86-64, which has no rounding instruction.
+        let x0 = x as usize;
+        let y0 = y as usize;
         let x1 = (x0 + 1).min(self.width - 1);
         let y1 = (y0 + 1).min(self.height - 1);
         let fx = x - x0 as f64;
