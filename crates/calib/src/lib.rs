@@ -38,6 +38,8 @@ pub mod select;
 pub mod solve;
 /// Sub-pixel corner refinement (OpenCV's `cornerSubPix` method).
 pub mod subpix;
+/// Sub-pixel X-corners by a blurred X-junction model fit.
+pub mod xjunction;
 /// Zhang's closed-form start.
 pub mod zhang;
 
@@ -49,4 +51,4 @@ pub use error::CalibError;
 pub use model::{LensModel, ModelFlags};
 pub use observation::{Correspondence, MarkerObservation, View};
 pub use select::{SelectConfig, select_views, sharpness};
-pub use subpix::SubpixConfig;
+pub use subpix::{SubpixConfig, SubpixMethod};

@@ -17,6 +17,8 @@ use nalgebra::Point2;
 use serde::{Deserialize, Serialize};
 use tagtrail_image::GrayImage;
 
+use crate::xjunction::XFit;
+
 /// Refinement parameters.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -33,6 +35,22 @@ pub struct SubpixConfig {
     /// OpenCV's behaviour; chessboard and ChArUco detection use 1.5).
     #[serde(default)]
     pub presmooth_sigma: f64,
+    /// How the corner is located (default [`SubpixMethod::Gradient`], OpenCV's).
+    #[serde(default)]
+    pub method: SubpixMethod,
+}
+
+/// Sub-pixel corner estimator.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SubpixMethod {
+    /// OpenCV's `cornerSubPix` iteration (on the pre-smoothed image if `presmooth_sigma > 0`).
+    #[default]
+    Gradient,
+    /// A least-squares fit of a blurred X-junction to the raw pixels of a disc of radius
+    /// `half_window + 0.5` (`xjunction.rs`), for half windows of at least 10 px; the gradient
+    /// method where it does not apply or its fit is not accepted.
+    XJunction,
 }
 
 impl Default for SubpixConfig {
@@ -42,6 +60,7 @@ impl Default for SubpixConfig {
             max_iterations: 30,
             epsilon: 0.001,
             presmooth_sigma: 0.0,
+            method: SubpixMethod::Gradient,
         }
     }
 }
@@ -213,16 +232,55 @@ pub fn refine_corners(img: &GrayImage, corners: &mut [Point2<f64>], config: &Sub
         return;
     }
     let h = config.half_window.max(1);
-    let n = 2 * h + 1;
-    let np = n + 2;
-    let m = mask(h);
-    let eps2 = config.epsilon.max(0.0).powi(2);
-    let mut buf = Vec::with_capacity(np * np);
+    let mut gradient = Gradient::new(h);
+    let mut xfit = XFit::default();
     for corner in corners.iter_mut() {
         let start = *corner;
         if !(start.x.is_finite() && start.y.is_finite()) {
             continue;
         }
+        if config.method == SubpixMethod::XJunction
+            && let Some(f) = xfit.fit(img, start, h as f64 + 0.5, XFIT_ITERATIONS)
+        {
+            *corner = f;
+            continue;
+        }
+        *corner = gradient.refine(img, start, config);
+    }
+}
+
+/// Most Gauss-Newton steps of the X-junction fit: from its start it settles (step under
+/// 0.01 px) in two or three; one that needs more is not trusted.
+const XFIT_ITERATIONS: usize = 4;
+
+/// The `cornerSubPix` iteration for one half window, with its mask and patch buffer.
+struct Gradient {
+    h: usize,
+    mask: Vec<f64>,
+    buf: Vec<f64>,
+}
+
+impl Gradient {
+    fn new(h: usize) -> Self {
+        let np = 2 * h + 3;
+        Gradient {
+            h,
+            mask: mask(h),
+            buf: Vec::with_capacity(np * np),
+        }
+    }
+
+    fn refine(
+        &mut self,
+        img: &GrayImage,
+        start: Point2<f64>,
+        config: &SubpixConfig,
+    ) -> Point2<f64> {
+        let h = self.h;
+        let n = 2 * h + 1;
+        let np = n + 2;
+        let eps2 = config.epsilon.max(0.0).powi(2);
+        let (m, buf) = (&self.mask, &mut self.buf);
         let mut c = start;
         // The smoothed region covers the window plus this much movement of the corner; it is
         // cut again around the corner if the corner goes further.
@@ -250,7 +308,7 @@ pub fn refine_corners(img: &GrayImage, corners: &mut [Point2<f64>], config: &Sub
                 centre = c;
                 src = make(c);
             }
-            patch(&src, c, h, &mut buf);
+            patch(&src, c, h, buf);
             let (mut a, mut b, mut cc, mut bb1, mut bb2) = (0.0, 0.0, 0.0, 0.0, 0.0);
             for i in 0..n {
                 let py = i as f64 - h as f64;
@@ -292,7 +350,7 @@ pub fn refine_corners(img: &GrayImage, corners: &mut [Point2<f64>], config: &Sub
         {
             c = start;
         }
-        *corner = c;
+        c
     }
 }
 

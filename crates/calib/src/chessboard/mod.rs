@@ -22,7 +22,7 @@ use serde::{Deserialize, Serialize};
 use tagtrail_image::GrayImage;
 
 use crate::CalibError;
-use crate::subpix::{SubpixConfig, refine_corners};
+use crate::subpix::{SubpixConfig, SubpixMethod, refine_corners};
 
 /// Detector parameters.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -53,6 +53,7 @@ impl Default for ChessboardConfig {
             max_seeds: 40,
             subpix: SubpixConfig {
                 presmooth_sigma: 1.5,
+                method: SubpixMethod::XJunction,
                 ..SubpixConfig::default()
             },
             max_window_fraction: Some(0.45),

@@ -165,6 +165,11 @@ pub fn run(args: Args) -> Result<i32> {
                 subpix: tagtrail_calib::SubpixConfig {
                     half_window: a.subpix_window,
                     presmooth_sigma: if a.opencv_window { 0.0 } else { a.presmooth },
+                    method: if a.opencv_window {
+                        tagtrail_calib::SubpixMethod::Gradient
+                    } else {
+                        tagtrail_calib::SubpixMethod::XJunction
+                    },
                     ..Default::default()
                 },
                 ..Default::default()
