@@ -15,6 +15,8 @@ pub mod decode;
 pub mod detector;
 /// Errors.
 pub mod error;
+/// The Levenberg-Marquardt loop of the fits.
+mod lm;
 /// Joint fit of a small marker's outline.
 mod outline;
 /// Annotated pictures of detections.

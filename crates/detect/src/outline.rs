@@ -77,47 +77,22 @@ pub(crate) fn fit_outline(
     if samples.len() < 40 {
         return None;
     }
-    let mut vals: Vec<f64> = samples.iter().map(|s| s.1).collect();
-    let n = vals.len();
-    let lo = *vals.select_nth_unstable_by(n / 10, f64::total_cmp).1;
-    let hi = *vals.select_nth_unstable_by(n * 9 / 10, f64::total_cmp).1;
-    if hi - lo < 10.0 {
-        return None;
-    }
+    let (lo, hi) = crate::lm::levels(&samples)?;
     x[12] = lo;
     x[13] = hi - lo;
     let x0 = x;
-    let (mut cost, mut jtj, mut jtr) = evaluate(&samples, &x);
-    let mut lambda = 1e-3;
-    for _ in 0..15 {
-        let mut a = jtj;
-        for k in 0..N {
-            a[(k, k)] = a[(k, k)] * (1.0 + lambda) + 1e-12;
-        }
-        let Some(step) = a.cholesky().map(|ch| ch.solve(&jtr)) else {
-            break;
-        };
-        let mut xn = x - step;
-        for i in 0..4 {
-            xn[3 * i + 2] = xn[3 * i + 2].clamp(0.02, r_out_max.max(0.5));
-        }
-        xn[13] = xn[13].clamp(1.0, 2.0 * (hi - lo) + 20.0);
-        let (cn, jn, rn) = evaluate(&samples, &xn);
-        if cn < cost {
-            let small = (0..4).all(|i| step[3 * i + 1].abs() < 5e-3 && step[3 * i].abs() < 5e-5);
-            x = xn;
-            (cost, jtj, jtr) = (cn, jn, rn);
-            lambda = (lambda * 0.3).max(1e-9);
-            if small {
-                break;
+    let x = crate::lm::minimise(
+        x,
+        |x| evaluate(&samples, x),
+        |xn| {
+            for i in 0..4 {
+                xn[3 * i + 2] = xn[3 * i + 2].clamp(0.02, r_out_max.max(0.5));
             }
-        } else {
-            lambda *= 10.0;
-            if lambda > 1e6 {
-                break;
-            }
-        }
-    }
+            xn[13] = xn[13].clamp(1.0, 2.0 * (hi - lo) + 20.0);
+        },
+        |step| (0..4).all(|i| step[3 * i + 1].abs() < 5e-3 && step[3 * i].abs() < 5e-5),
+        15,
+    );
     if !x.iter().all(|v| v.is_finite()) || x[13] <= 5.0 {
         return None;
     }

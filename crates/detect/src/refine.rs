@@ -408,15 +408,9 @@ fn fit_edge_model(
     r_in: f64,
     r_out: f64,
 ) -> Option<(f64, f64)> {
-    let mut vals: Vec<f64> = samples.iter().map(|s| s.1).collect();
-    let n = vals.len();
-    let lo = *vals.select_nth_unstable_by(n / 10, f64::total_cmp).1;
-    let hi = *vals.select_nth_unstable_by(n * 9 / 10, f64::total_cmp).1;
-    if hi - lo < 10.0 {
-        return None;
-    }
+    let (lo, hi) = crate::lm::levels(samples)?;
     // x = [φ, ρ, B, C, σ]
-    let mut x = Vector5::new(phi0, 0.0, lo, hi - lo, 0.5);
+    let x = Vector5::new(phi0, 0.0, lo, hi - lo, 0.5);
     // One pass gives the cost and the normal equations at x. J's third entry is 1, and JᵀJ
     // is summed on its upper triangle only: this loop is most of the refinement's time.
     let eval = |x: &Vector5<f64>| -> (f64, Matrix5<f64>, Vector5<f64>) {
@@ -462,39 +456,20 @@ fn fit_edge_model(
         );
         (cost, jtj, jtr)
     };
-    let (mut cost, mut jtj, mut jtr) = eval(&x);
-    let mut lambda = 1e-3;
-    for _ in 0..12 {
-        let mut a = jtj;
-        for i in 0..5 {
-            a[(i, i)] = a[(i, i)] * (1.0 + lambda) + 1e-12;
-        }
-        let Some(step) = a.lu().solve(&jtr) else {
-            break;
-        };
-        let mut xn = x - step;
-        // σ → 0 is the bare pixel ramp; the lower bound only keeps the model smooth.
-        xn[4] = xn[4].clamp(0.02, r_out.max(0.5));
-        xn[3] = xn[3].clamp(1.0, 2.0 * (hi - lo) + 20.0);
-        let (cn, jn, rn) = eval(&xn);
-        if cn < cost {
-            // Near the minimum each step squares the error: once a step moves the line by
-            // under 0.005 px (and turns it by under 5e-5 rad, 0.001 px at 20 px from the
-            // middle), what is left is far below that.
-            let small = step[1].abs() < 5e-3 && step[0].abs() < 5e-5;
-            x = xn;
-            (cost, jtj, jtr) = (cn, jn, rn);
-            lambda = (lambda * 0.3).max(1e-9);
-            if small {
-                break;
-            }
-        } else {
-            lambda *= 10.0;
-            if lambda > 1e6 {
-                break;
-            }
-        }
-    }
+    let x = crate::lm::minimise(
+        x,
+        eval,
+        |xn| {
+            // σ → 0 is the bare pixel ramp; the lower bound only keeps the model smooth.
+            xn[4] = xn[4].clamp(0.02, r_out.max(0.5));
+            xn[3] = xn[3].clamp(1.0, 2.0 * (hi - lo) + 20.0);
+        },
+        // Near the minimum each step squares the error: once a step moves the line by under
+        // 0.005 px (and turns it by under 5e-5 rad, 0.001 px at 20 px from the middle), what
+        // is left is far below that.
+        |step| step[1].abs() < 5e-3 && step[0].abs() < 5e-5,
+        12,
+    );
     valid(&x, r_in, r_out)
 }
 
@@ -596,10 +571,7 @@ mod tests {
             p(29.59, 27.15),
         ];
         let white = |r: usize, c: usize| (r * 3 + c) % 4 == 1;
-        let img = render_marker(60, corners, 6, &white, &|q| q, 8);
-        let start: [Point2<f64>; 4] = std::array::from_fn(|i| corners[i] + Vector2::new(0.3, -0.3));
-        let got = refine_corners(&img, &start, 6, &RefineConfig::default()).unwrap();
-        assert_near(&got, &corners, 0.12);
+        assert_small_marker_refines(60, corners, &white, Vector2::new(0.3, -0.3));
     }
 
     /// A 15 px marker seen edge-on (7 px short sides, 2.5 px per cell across): its short
@@ -610,9 +582,19 @@ mod tests {
         let p = |x: f64, y: f64| Point2::new(x, y);
         let corners = [p(20.3, 20.6), p(35.1, 23.2), p(33.9, 30.1), p(19.4, 27.4)];
         let white = |r: usize, c: usize| (r + c).is_multiple_of(3);
-        let img = render_marker(56, corners, 6, &white, &|q| q, 8);
-        let start: [Point2<f64>; 4] =
-            std::array::from_fn(|i| corners[i] + Vector2::new(-0.3, 0.25));
+        assert_small_marker_refines(56, corners, &white, Vector2::new(-0.3, 0.25));
+    }
+
+    /// A 6×6-cell marker rendered at `corners` in a `size`² image, refined from corners
+    /// all moved by `offset`, lands within 0.12 px.
+    fn assert_small_marker_refines(
+        size: usize,
+        corners: [Point2<f64>; 4],
+        white: &dyn Fn(usize, usize) -> bool,
+        offset: Vector2<f64>,
+    ) {
+        let img = render_marker(size, corners, 6, white, &|q| q, 8);
+        let start: [Point2<f64>; 4] = std::array::from_fn(|i| corners[i] + offset);
         let got = refine_corners(&img, &start, 6, &RefineConfig::default()).unwrap();
         assert_near(&got, &corners, 0.12);
     }
