@@ -14,7 +14,7 @@ use nalgebra::{Point2, SMatrix, SVector, Vector2};
 use tagtrail_image::GrayImage;
 
 use crate::config::RefineConfig;
-use crate::refine::{intersect, ramp};
+use crate::refine::{intersect, ramp, side_band};
 
 /// Unknowns: `(φ_i, ρ_i, σ_i)` for the four sides, then the levels `B`, `C`.
 const N: usize = 14;
@@ -38,12 +38,9 @@ pub(crate) fn fit_outline(
     cells: usize,
     cfg: &RefineConfig,
 ) -> Option<[Point2<f64>; 4]> {
-    let shortest = (0..4)
-        .map(|i| (q[(i + 1) % 4] - q[i]).norm())
-        .fold(f64::MAX, f64::min);
-    let longest = (0..4)
-        .map(|i| (q[(i + 1) % 4] - q[i]).norm())
-        .fold(0.0, f64::max);
+    let lens: [f64; 4] = std::array::from_fn(|i| (q[(i + 1) % 4] - q[i]).norm());
+    let shortest = lens.iter().copied().fold(f64::MAX, f64::min);
+    let longest = lens.iter().copied().fold(0.0, f64::max);
     if shortest >= MAX_SIDE_PX || longest >= MAX_LONG_PX {
         return None;
     }
@@ -54,24 +51,17 @@ pub(crate) fn fit_outline(
     let mut r_out = [0.0; 4];
     let mut r_out_max: f64 = 0.0;
     for i in 0..4 {
-        let (a, b) = (q[i], q[(i + 1) % 4]);
-        let d = (b - a).try_normalize(1e-9)?;
+        let d = (q[(i + 1) % 4] - q[i]).try_normalize(1e-9)?;
         let n_out = Vector2::new(d.y, -d.x);
         x[3 * i] = n_out.y.atan2(n_out.x);
-        x[3 * i + 1] = n_out.dot(&(a - c));
+        x[3 * i + 1] = n_out.dot(&(q[i] - c));
         x[3 * i + 2] = 0.6;
-        // As in the per-side fits: the cell across this side is the quad's depth from it.
-        let depth = [q[(i + 3) % 4], q[(i + 2) % 4]]
-            .iter()
-            .map(|p| (p - a).dot(&-n_out))
-            .fold(f64::MAX, f64::min);
-        let cell = (depth.min((b - a).norm()) / cells as f64).max(0.0);
-        cell_across[i] = cell;
-        r_in[i] = (0.45 * cell).clamp(1.0, cfg.max_profile_px);
-        r_out[i] = (cfg.outer_band_cells * cell)
-            .clamp(1.5, cfg.max_profile_px)
-            .max(r_in[i]);
-        r_out_max = r_out_max.max(r_out[i]);
+        // The per-side fits' bands, one per side.
+        let band = side_band(q, i, d, lens[i], cells, cfg);
+        cell_across[i] = band.cell;
+        r_in[i] = band.r_in;
+        r_out[i] = band.r_out;
+        r_out_max = r_out_max.max(band.r_out);
     }
     let samples = outline_pixels(img, q, &x, c, &r_in, &r_out);
     if samples.len() < 40 {

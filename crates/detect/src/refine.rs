@@ -30,7 +30,8 @@ pub fn refine_corners(
     // DICT_7X7_50 marker in the demo); the re-read and the pattern check guard the rest.
     let max_shift = (1.5 * cell).max(3.0);
     for round in 0..cfg.iterations.max(1) {
-        let fits: [_; 4] = std::array::from_fn(|i| fit_edge(img, &q, i, cells, cfg, round == 0));
+        let fits: [_; 4] =
+            std::array::from_fn(|i| fit_edge(img, &q, i, cells, cfg, round == 0, None));
         let mut lines = [(Point2::origin(), Vector2::zeros()); 4];
         // How far any fitted line lies from the centre of its band.
         let mut recentre: f64 = 0.0;
@@ -105,8 +106,7 @@ fn corner_local(
     // halves[i] = (start half, end half) of side i → i+1.
     let mut halves = [[(Point2::origin(), Vector2::zeros()); 2]; 4];
     for (i, half) in halves.iter_mut().enumerate() {
-        let line =
-            |span| fit_edge_span(img, q, i, cells, cfg, false, Some(span)).map(|f| (f.0, f.1));
+        let line = |span| fit_edge(img, q, i, cells, cfg, false, Some(span)).map(|f| (f.0, f.1));
         half[0] = line((0.0, LOCAL_SPAN))?;
         half[1] = line((1.0 - LOCAL_SPAN, 1.0))?;
     }
@@ -178,35 +178,30 @@ fn side_axes(a: Point2<f64>, b: Point2<f64>) -> Option<Side> {
 /// Most pixels used per edge; longer edges are subsampled along their length.
 const MAX_EDGE_SAMPLES: usize = 300;
 
-/// The edge line of side `i` of quad `q` (`q[i] → q[i+1]`) as (point, unit direction), and
-/// the largest distance (px) between it and the centre line of the band it was fitted in.
-fn fit_edge(
-    img: &GrayImage,
-    q: &[Point2<f64>; 4],
-    i: usize,
-    cells: usize,
-    cfg: &RefineConfig,
-    coarse: bool,
-) -> Option<(Point2<f64>, Vector2<f64>, f64)> {
-    fit_edge_span(img, q, i, cells, cfg, coarse, None)
+/// The band an edge is fitted in.
+pub(crate) struct Band {
+    /// The cell size across the side, px.
+    pub cell: f64,
+    /// How far the band reaches inside, into the black border ring, px.
+    pub r_in: f64,
+    /// How far it reaches outside, into the white quiet zone, px.
+    pub r_out: f64,
 }
 
-/// As [`fit_edge`] on the part `t ∈ span` of the side only (clipped to the end margins).
-fn fit_edge_span(
-    img: &GrayImage,
+/// The band around side `i` of quad `q` (`q[i] → q[i+1]`, unit direction `d`, length `len`).
+pub(crate) fn side_band(
     q: &[Point2<f64>; 4],
     i: usize,
+    d: Vector2<f64>,
+    len: f64,
     cells: usize,
     cfg: &RefineConfig,
-    coarse: bool,
-    span: Option<(f64, f64)>,
-) -> Option<(Point2<f64>, Vector2<f64>, f64)> {
-    let (prev, a, b, next) = (q[(i + 3) % 4], q[i], q[(i + 1) % 4], q[(i + 2) % 4]);
-    let Side { ab, len, d, n_out } = side_axes(a, b)?;
+) -> Band {
+    let a = q[i];
     // The cell size across this edge: the quad's depth from it over the cells. On an oblique
     // marker it is much less than the side's length over the cells, and a band sized by the
     // latter reaches through the border ring into the inner cells.
-    let depth = [prev, next]
+    let depth = [q[(i + 3) % 4], q[(i + 2) % 4]]
         .iter()
         .map(|p| (p - a).dot(&Vector2::new(-d.y, d.x)))
         .fold(f64::MAX, f64::min);
@@ -218,8 +213,25 @@ fn fit_edge_span(
     let r_out = (cfg.outer_band_cells * cell)
         .clamp(1.5, cfg.max_profile_px)
         .max(r_in);
-    let r = r_out;
-    let t0 = ((1.5 * r + 1.0) / len).clamp(0.05, 0.3);
+    Band { cell, r_in, r_out }
+}
+
+/// The edge line of side `i` of quad `q` (`q[i] → q[i+1]`) as (point, unit direction), and
+/// the largest distance (px) between it and the centre line of the band it was fitted in;
+/// with `span`, fitted on the part `t ∈ span` of the side only (clipped to the end margins).
+fn fit_edge(
+    img: &GrayImage,
+    q: &[Point2<f64>; 4],
+    i: usize,
+    cells: usize,
+    cfg: &RefineConfig,
+    coarse: bool,
+    span: Option<(f64, f64)>,
+) -> Option<(Point2<f64>, Vector2<f64>, f64)> {
+    let a = q[i];
+    let Side { ab, len, d, n_out } = side_axes(a, q[(i + 1) % 4])?;
+    let Band { cell, r_in, r_out } = side_band(q, i, d, len, cells, cfg);
+    let t0 = ((1.5 * r_out + 1.0) / len).clamp(0.05, 0.3);
     // Blur shrinks the thresholded contour; first move the side to the steepest rise of its
     // mean profile so the band is centred on the edge.
     let shift = if coarse {
