@@ -3,6 +3,7 @@
 # ArucoDetector (CORNER_REFINE_SUBPIX) on the same files, and prints recall, false positives,
 # corner errors against the exact truth and time per frame, side by side.
 #   bash bench/detect.sh [--quick]
+#   bash bench/detect.sh --holdout 1000   # also 1000 held-out clutter images (rendered alone)
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 bash "$root/bench/venv.sh"

@@ -1,7 +1,9 @@
 //! Renders the fixed detection benchmark suite: `cargo run --release -p tagtrail-detect
-//! --example bench_suite -- OUT_DIR [--quick]`. Each set is a folder of PNGs plus
+//! --example bench_suite -- OUT_DIR [--quick] [--holdout N]`. Each set is a folder of PNGs plus
 //! `truth.jsonl` (one line per image: markers with their exact corners). `bench/detect.sh`
-//! runs tagtrail and OpenCV on the same files and compares.
+//! runs tagtrail and OpenCV on the same files and compares. `--holdout N` renders only
+//! `clutter_480_holdout`: N more marker-free images (scene indices from 200 on, so none is in
+//! `clutter_480`), to count false positives on images no detector rule was tuned on.
 
 use std::io::Write;
 use std::path::Path;
@@ -28,6 +30,8 @@ struct Set {
     width: u32,
     height: u32,
     images: usize,
+    /// Scene index of the first image (the scene's seed comes from it).
+    first: usize,
     degraded: bool,
     markers: bool,
 }
@@ -183,6 +187,7 @@ fn main() {
             width: 640,
             height: 480,
             images: n(30),
+            first: 0,
             degraded: false,
             markers: true,
         },
@@ -191,6 +196,7 @@ fn main() {
             width: 1920,
             height: 1080,
             images: n(30),
+            first: 0,
             degraded: false,
             markers: true,
         },
@@ -199,6 +205,7 @@ fn main() {
             width: 1920,
             height: 1080,
             images: n(30),
+            first: 0,
             degraded: true,
             markers: true,
         },
@@ -207,6 +214,7 @@ fn main() {
             width: 3840,
             height: 2160,
             images: n(10),
+            first: 0,
             degraded: false,
             markers: true,
         },
@@ -215,6 +223,7 @@ fn main() {
             width: 3840,
             height: 2160,
             images: n(10),
+            first: 0,
             degraded: true,
             markers: true,
         },
@@ -223,14 +232,33 @@ fn main() {
             width: 640,
             height: 480,
             images: n(200),
+            first: 0,
             degraded: true,
             markers: false,
         },
     ];
-    for set in &sets {
+    let holdout = args.iter().position(|a| a == "--holdout").map(|i| {
+        args.get(i + 1)
+            .and_then(|n| n.parse::<usize>().ok())
+            .expect("--holdout N")
+    });
+    let holdout_set = holdout.map(|n| Set {
+        name: "clutter_480_holdout",
+        width: 640,
+        height: 480,
+        images: n,
+        first: 200,
+        degraded: true,
+        markers: false,
+    });
+    let chosen: Vec<&Set> = match &holdout_set {
+        Some(h) => vec![h],
+        None => sets.iter().collect(),
+    };
+    for set in chosen {
         let dir = out.join(set.name);
         std::fs::create_dir_all(&dir).unwrap();
-        let lines: Vec<String> = (0..set.images)
+        let lines: Vec<String> = (set.first..set.first + set.images)
             .into_par_iter()
             .map(|i| {
                 let sc = scene(set, i);

@@ -72,6 +72,13 @@ pub struct DecodeConfig {
     /// recall (markers of about a pixel per cell). Also keeps a marker whose refined corners
     /// read another code (`DecodeFailure::Ambiguous`) on its contour's corners.
     pub accept_unverified: bool,
+    /// Reject a marker when the strip just outside one of its sides (up to 0.75 cell) has the
+    /// border's colour (`DecodeFailure::QuietZone`). Default true: printed markers keep a
+    /// quiet zone of at least a cell (the refinement assumes it too); on the rendered suite
+    /// and the OpenCV tutorial photos no true marker had one such pixel, and it removes the
+    /// last false positive of 200 clutter images. False for markers with something dark
+    /// touching them.
+    pub require_quiet_zone: bool,
 }
 
 impl Default for DecodeConfig {
@@ -82,6 +89,7 @@ impl Default for DecodeConfig {
             min_contrast: 20.0,
             detect_inverted: false,
             accept_unverified: false,
+            require_quiet_zone: true,
         }
     }
 }

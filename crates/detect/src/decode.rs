@@ -131,6 +131,10 @@ pub enum DecodeFailure {
     /// The cell centres read a code, but the pixels between them show edges the code does not
     /// have: a finer pattern read through a coarse grid (see [`crate::verify`]).
     PatternMismatch,
+    /// The strip just outside one side has the border's colour: the outline is a dark blob
+    /// only roughly shaped as a quad (a leg, a notch), not a printed marker with its quiet
+    /// zone (see [`crate::verify`]).
+    QuietZone,
     /// Nothing but the cell centres confirms the code: the corners would not refine and the
     /// quad is too small for the pattern check (a 7 px blob of noise reads as DICT_4X4_50
     /// id 17). Kept with `DecodeConfig::accept_unverified`.

@@ -306,10 +306,17 @@ impl Detector {
             });
             return;
         }
-        if pattern.contradicts() {
+        let reject = if pattern.contradicts() {
+            Some(DecodeFailure::PatternMismatch)
+        } else if cfg.decode.require_quiet_zone && pattern.quiet_zone_contradicts() {
+            Some(DecodeFailure::QuietZone)
+        } else {
+            None
+        };
+        if let Some(reason) = reject {
             report.rejected.push(Rejected {
                 corners: order_corners(&corners, decoded.rotation),
-                reason: DecodeFailure::PatternMismatch,
+                reason,
             });
             return;
         }
@@ -370,7 +377,9 @@ impl Detector {
         // Unlike a search (see `DecodeFailure::Unverified`), reading the one expected code in
         // the expected orientation exactly where it should be is evidence enough without the
         // pattern check, which small markers do not allow.
-        if pattern.contradicts() {
+        if pattern.contradicts()
+            || (cfg.decode.require_quiet_zone && pattern.quiet_zone_contradicts())
+        {
             return None;
         }
         Some(Detection {

@@ -20,6 +20,10 @@ pub struct PatternCheck {
     pub judged: usize,
     /// Of those, how many read clearly on the wrong side of the threshold.
     pub wrong: usize,
+    /// Pixels judged in the quiet-zone strip of the side where most of them read wrong.
+    pub quiet_judged: usize,
+    /// Of those, how many read clearly the colour of the border.
+    pub quiet_wrong: usize,
 }
 
 impl PatternCheck {
@@ -30,12 +34,24 @@ impl PatternCheck {
         self.wrong >= MIN_WRONG_PIXELS
             && self.wrong as f64 > MAX_WRONG_FRACTION * self.judged as f64
     }
+
+    /// Whether the strip outside one side has the border's colour. On the rendered suite and
+    /// the OpenCV tutorial photos no true marker had a single wrong quiet-zone pixel; the one
+    /// look-alike left in 200 clutter images (a dark blob with a leg) had 17% on one side.
+    pub fn quiet_zone_contradicts(&self) -> bool {
+        self.quiet_wrong >= MIN_WRONG_PIXELS
+            && self.quiet_wrong as f64 > MAX_QUIET_WRONG_FRACTION * self.quiet_judged as f64
+    }
 }
 
 /// Wrong pixels tolerated whatever the marker's size.
 const MIN_WRONG_PIXELS: usize = 4;
 /// Fraction of judged pixels allowed to be wrong.
 const MAX_WRONG_FRACTION: f64 = 0.002;
+
+/// Fraction of one side's quiet-zone pixels allowed to read as the border: a finger, a cable
+/// or the next marker's print may reach into the zone a little.
+const MAX_QUIET_WRONG_FRACTION: f64 = 0.05;
 
 /// Pixels closer than this to an expected edge (in pixels) are not judged: blur and the corner
 /// error move the real edge by about this much.
@@ -138,7 +154,116 @@ pub fn check_pattern(img: &GrayImage, quad: &[Point2<f64>; 4], m: usize) -> Opti
             }
         }
     }
-    Some(PatternCheck { judged, wrong })
+    let (quiet_judged, quiet_wrong) = check_quiet_zone(img, quad, m, !white[0], t, contrast)?;
+    Some(PatternCheck {
+        judged,
+        wrong,
+        quiet_judged,
+        quiet_wrong,
+    })
+}
+
+/// How far beyond the border the quiet-zone strip reaches, in cells. A printed marker's quiet
+/// zone is at least a cell wide (ours and the tutorials'); the strip stays inside it with
+/// room for the corner error.
+const QUIET_OUTER_CELLS: f64 = 0.75;
+/// Pixels of a strip's bounding box above which the strip is read on a sparser lattice.
+const QUIET_SAMPLES: f64 = 1024.0;
+
+/// Reads the strip just outside each side of the marker, which must be the colour opposite to
+/// the border (`light` true for a dark border on white). Returns (judged, wrong) of the side
+/// with the largest wrong fraction. A dark blob whose outline only approximately is a quad
+/// (a leg, a notch) has its border colour there.
+fn check_quiet_zone(
+    img: &GrayImage,
+    quad: &[Point2<f64>; 4],
+    m: usize,
+    light: bool,
+    t: f64,
+    contrast: f64,
+) -> Option<(usize, usize)> {
+    let mf = m as f64;
+    let square = grid_square(m);
+    let to_grid = Homography::from_4_points(quad, &square).ok()?.0;
+    let to_img = Homography::from_4_points(&square, quad).ok()?;
+    let q = QUIET_OUTER_CELLS;
+    // A ring reaching past the horizon (the homography's denominator changing sign) is not
+    // judged.
+    let sign =
+        |u: f64, v: f64| (to_img.0[(2, 0)] * u + to_img.0[(2, 1)] * v + to_img.0[(2, 2)]).signum();
+    let outer = [(-q, -q), (mf + q, -q), (mf + q, mf + q), (-q, mf + q)];
+    if outer
+        .iter()
+        .any(|&(u, v)| sign(u, v) != sign(mf / 2.0, mf / 2.0))
+    {
+        return Some((0, 0));
+    }
+    // Each side's strip in grid units: (u0, v0, u1, v1), and which grid axis runs across it
+    // (0: u, 1: v) with the border's coordinate on that axis. Only the strip's own bounding
+    // box is scanned.
+    let strips = [
+        ((0.0, -q, mf, 0.0), 1, 0.0),
+        ((mf, 0.0, mf + q, mf), 0, mf),
+        ((0.0, mf, mf, mf + q), 1, mf),
+        ((-q, 0.0, 0.0, mf), 0, 0.0),
+    ];
+    let (w, h) = (img.width() as i64, img.height() as i64);
+    let hm = |r: usize, c: usize| to_grid[(r, c)];
+    let data = img.as_bytes();
+    const PX2: f64 = EDGE_GUARD_PX * EDGE_GUARD_PX;
+    const CELLS2: f64 = EDGE_GUARD_CELLS * EDGE_GUARD_CELLS;
+    let mut worst = (0usize, 0usize);
+    for ((u0, v0, u1, v1), row, edge) in strips {
+        let corners: Vec<Point2<f64>> = [(u0, v0), (u1, v0), (u1, v1), (u0, v1)]
+            .iter()
+            .filter_map(|&(u, v)| to_img.apply(&Point2::new(u, v)))
+            .collect();
+        if corners.len() < 4 {
+            return Some((0, 0));
+        }
+        let lo = |f: fn(&Point2<f64>) -> f64| corners.iter().map(f).fold(f64::MAX, f64::min);
+        let hi = |f: fn(&Point2<f64>) -> f64| corners.iter().map(f).fold(f64::MIN, f64::max);
+        let x0 = (lo(|p| p.x).floor() as i64).max(0);
+        let x1 = (hi(|p| p.x).ceil() as i64).min(w - 1);
+        let y0 = (lo(|p| p.y).floor() as i64).max(0);
+        let y1 = (hi(|p| p.y).ceil() as i64).min(h - 1);
+        // A large marker's strip is read on a sparser lattice: a few hundred pixels decide.
+        let area = ((x1 - x0 + 1).max(0) * (y1 - y0 + 1).max(0)) as f64;
+        let step = ((area / QUIET_SAMPLES).sqrt() as usize).max(1);
+        let (mut judged, mut wrong) = (0usize, 0usize);
+        for y in (y0..=y1).step_by(step) {
+            for x in (x0..=x1).step_by(step) {
+                let (xf, yf) = (x as f64, y as f64);
+                let zw = hm(2, 0) * xf + hm(2, 1) * yf + hm(2, 2);
+                let u = (hm(0, 0) * xf + hm(0, 1) * yf + hm(0, 2)) / zw;
+                let v = (hm(1, 0) * xf + hm(1, 1) * yf + hm(1, 2)) / zw;
+                if !(u >= u0 && u <= u1 && v >= v0 && v <= v1) {
+                    continue;
+                }
+                let g = if row == 0 { u } else { v };
+                let depth = (g - edge).abs();
+                // The guard across the side in grid units, from the local scale (as above).
+                let (gx, gy) = (hm(row, 0) - g * hm(2, 0), hm(row, 1) - g * hm(2, 1));
+                let guard2 = (PX2 * (gx * gx + gy * gy) / (zw * zw)).max(CELLS2);
+                if depth * depth < guard2 {
+                    continue;
+                }
+                judged += 1;
+                let p = data[(y * w + x) as usize] as f64;
+                let past = if light { t - p } else { p - t };
+                if past > WRONG_MARGIN * contrast {
+                    wrong += 1;
+                }
+            }
+        }
+        // The side with the largest wrong fraction (the most judged one among equals).
+        let frac = |(j, w): (usize, usize)| w as f64 / j.max(1) as f64;
+        let (f, fw) = (frac((judged, wrong)), frac(worst));
+        if f > fw || (f == fw && judged > worst.0) {
+            worst = (judged, wrong);
+        }
+    }
+    Some(worst)
 }
 
 #[cfg(test)]
@@ -214,6 +339,60 @@ mod tests {
                 .iter()
                 .any(|r| r.reason == crate::decode::DecodeFailure::PatternMismatch)
         );
+    }
+
+    #[test]
+    fn a_printed_quiet_zone_reads_light_and_inverted_dark() {
+        let (img, quad) = page(10);
+        let c = check_pattern(&img, &quad, 6).unwrap();
+        // The strip from the guard (1.5 px) to 0.75 cell, along each side.
+        assert!(c.quiet_judged >= 40, "{c:?}");
+        assert_eq!(c.quiet_wrong, 0);
+        let mut inv = img.clone();
+        for y in 0..img.height() {
+            for x in 0..img.width() {
+                inv.set_pixel(x, y, [255 - img.get(x, y)]);
+            }
+        }
+        let c = check_pattern(&inv, &quad, 6).unwrap();
+        assert_eq!(c.quiet_wrong, 0, "{c:?}");
+        assert!(!c.contradicts());
+    }
+
+    /// A dark leg below the bottom-left of the border (clutter_480/0160.png: a blob whose
+    /// outline the quad only approximates) reaches through the quiet zone: rejected, while
+    /// the same leg a cell and a half away is not seen.
+    #[test]
+    fn a_dark_leg_through_the_quiet_zone_is_caught() {
+        let k = 4;
+        let dict = Dictionary::predefined("DICT_4X4_50").unwrap();
+        let det = Detector::new(DetectConfig::default(), vec![dict]).unwrap();
+        let leg = |gap: usize| {
+            let (mut img, _) = page(k);
+            for y in 40 + 6 * k + gap..40 + 6 * k + gap + k {
+                for x in 40..40 + 3 * k / 2 {
+                    img.set_pixel(x, y, [0]);
+                }
+            }
+            img
+        };
+        let far = det.detect_report(&leg(k + k / 2));
+        assert_eq!(far.detections.len(), 1, "{:?}", far.rejected);
+        assert_eq!(far.detections[0].pattern.quiet_wrong, 0);
+        let near = det.detect_report(&leg(0));
+        assert!(near.detections.is_empty(), "{:?}", near.detections);
+        assert!(
+            near.rejected
+                .iter()
+                .any(|r| r.reason == crate::decode::DecodeFailure::QuietZone),
+            "{:?}",
+            near.rejected
+        );
+        let mut cfg = DetectConfig::default();
+        cfg.decode.require_quiet_zone = false;
+        let dict = Dictionary::predefined("DICT_4X4_50").unwrap();
+        let lenient = Detector::new(cfg, vec![dict]).unwrap();
+        assert_eq!(lenient.detect(&leg(0)).len(), 1);
     }
 
     #[test]

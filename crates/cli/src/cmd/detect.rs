@@ -143,7 +143,7 @@ fn detect_one(
                 "hamming": d.hamming,
                 "refined": d.refined,
                 "margin": d.margin,
-                "pattern": {"judged": d.pattern.judged, "wrong": d.pattern.wrong},
+                "pattern": {"judged": d.pattern.judged, "wrong": d.pattern.wrong, "quiet_judged": d.pattern.quiet_judged, "quiet_wrong": d.pattern.quiet_wrong},
             })
         })
         .collect();
