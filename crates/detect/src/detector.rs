@@ -10,7 +10,7 @@ use crate::decode::{DecodeFailure, decode, order_corners};
 use crate::quad::fit_quad;
 use crate::refine::{refine_corners, snap_quad};
 use crate::segment::{components, trace_outer};
-use crate::threshold::{ThresholdBuffers, adaptive_threshold, downscale};
+use crate::threshold::{BoxSums, adaptive_threshold, downscale};
 use crate::verify::{PatternCheck, check_pattern};
 
 /// A detected marker.
@@ -164,7 +164,6 @@ impl Detector {
         };
         let scale = factor as f64;
         let (w, h) = (seg_img.width(), seg_img.height());
-        let mut buffers = ThresholdBuffers::default();
         let min_side = ((cfg.quad.min_side_px / scale) * 0.8).floor().max(3.0) as u32;
         let max_side =
             ((img.width().max(img.height()) as f64 * cfg.quad.max_side_rate / scale) * 1.2) as u32;
@@ -174,16 +173,23 @@ impl Detector {
         } else {
             &[false]
         };
-        for &window in &cfg.threshold.windows {
-            let window = ((window as f64 / scale).round() as usize).max(3) | 1;
+        let windows: Vec<usize> = cfg
+            .threshold
+            .windows
+            .iter()
+            .map(|&window| ((window as f64 / scale).round() as usize).max(3) | 1)
+            .collect();
+        // 2. Threshold: one set of box sums for every window.
+        let mut sums = BoxSums::default();
+        sums.build(seg_img, windows.iter().max().map_or(1, |w| w / 2));
+        for &window in &windows {
             for &bright in polarities {
-                // 2. Threshold.
                 adaptive_threshold(
                     seg_img,
+                    &sums,
                     window,
                     cfg.threshold.offset,
                     bright,
-                    &mut buffers,
                     &mut mask,
                 );
                 // 3. Components and their outer contours → quads.

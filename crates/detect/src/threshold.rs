@@ -1,96 +1,149 @@
-//! Adaptive mean thresholding with separable running box sums (borders replicated, as
-//! OpenCV's `adaptiveThreshold`): about four additions per pixel whatever the window size.
+//! Adaptive mean thresholding from one integral image of the border-replicated frame (as
+//! OpenCV's `adaptiveThreshold` replicates borders), shared by every window size: the sums
+//! cost about five operations a pixel once, each window's mask four lane-wise additions.
 
 use tagtrail_image::GrayImage;
 
-/// Reusable buffers, so a video loop allocates nothing per frame.
+/// Integral image of the frame padded by `pad` replicated pixels on every side, in wrapping
+/// `u32` arithmetic: a box sum is a difference of four entries, exact modulo 2³², and a box
+/// holds far less than 2³² (a 4095² window of 255). Reused between frames.
 #[derive(Default)]
-pub struct ThresholdBuffers {
-    /// Horizontal window sums, one per pixel.
-    hsum: Vec<u32>,
-    /// Vertical running sums of `hsum`, one per column.
-    vsum: Vec<u32>,
+pub struct BoxSums {
+    sums: Vec<u32>,
+    /// Row stride of `sums`: padded width + 1.
+    stride: usize,
+    pad: usize,
+    width: usize,
+    height: usize,
+}
+
+impl BoxSums {
+    /// Builds the sums of `img` for windows of radius up to `pad`.
+    pub fn build(&mut self, img: &GrayImage, pad: usize) {
+        let (w, h) = (img.width(), img.height());
+        let (pw, ph) = (w + 2 * pad, h + 2 * pad);
+        let stride = pw + 1;
+        *self = BoxSums {
+            sums: std::mem::take(&mut self.sums),
+            stride,
+            pad,
+            width: w,
+            height: h,
+        };
+        // Rows are appended, not written into a zeroed buffer: a fresh buffer then costs no
+        // memset.
+        self.sums.clear();
+        self.sums.reserve(stride * (ph + 1));
+        self.sums.resize(stride, 0);
+        if w == 0 || h == 0 {
+            return;
+        }
+        let mut line = vec![0u8; pw];
+        let mut cur = vec![0u32; stride];
+        for py in 0..ph {
+            let row = img.row(py.saturating_sub(pad).min(h - 1));
+            line[..pad].fill(row[0]);
+            line[pad..pad + w].copy_from_slice(&row[..w]);
+            line[pad + w..].fill(row[w - 1]);
+            // The row's prefix sums (serial), then the rows above (lane-wise).
+            let mut acc = 0u32;
+            for (o, &v) in cur[1..].iter_mut().zip(&line) {
+                acc = acc.wrapping_add(v as u32);
+                *o = acc;
+            }
+            let prev = &self.sums[py * stride..][..stride];
+            for (o, &p) in cur.iter_mut().zip(prev) {
+                *o = o.wrapping_add(p);
+            }
+            self.sums.extend_from_slice(&cur);
+        }
+    }
 }
 
 /// Marks pixels darker (or, with `bright`, brighter) than the mean of their `window`² box by
-/// more than `offset`: `mask[i] = 1`.
+/// more than `offset`: `mask[i] = 1`. `sums` must be built on this image with a pad of at
+/// least `window / 2`.
 pub fn adaptive_threshold(
     img: &GrayImage,
+    sums: &BoxSums,
     window: usize,
     offset: u8,
     bright: bool,
-    buf: &mut ThresholdBuffers,
     mask: &mut Vec<u8>,
 ) {
     let (w, h) = (img.width(), img.height());
+    assert!(
+        sums.width == w && sums.height == h && sums.pad >= window / 2,
+        "box sums built for another image or a smaller window"
+    );
     // Every element is overwritten below: only the length must be right (no memset).
     mask.resize(w * h, 0);
     if w == 0 || h == 0 {
         return;
     }
+    // Lane-wise u32 multiplies need SSE4.1 (baseline x86-64 has only SSE2): eight lanes
+    // where the CPU has AVX2.
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2, checked just above.
+        return unsafe { threshold_rows_avx2(img, sums, window, offset, bright, mask) };
+    }
+    threshold_rows(img, sums, window, offset, bright, mask);
+}
+
+/// [`threshold_rows`] compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn threshold_rows_avx2(
+    img: &GrayImage,
+    sums: &BoxSums,
+    window: usize,
+    offset: u8,
+    bright: bool,
+    mask: &mut [u8],
+) {
+    threshold_rows(img, sums, window, offset, bright, mask);
+}
+
+#[inline(always)]
+fn threshold_rows(
+    img: &GrayImage,
+    sums: &BoxSums,
+    window: usize,
+    offset: u8,
+    bright: bool,
+    mask: &mut [u8],
+) {
+    let (w, h) = (img.width(), img.height());
     let r = window / 2;
-    buf.hsum.resize(w * h, 0);
-    let clamp_x = |x: isize| x.clamp(0, w as isize - 1) as usize;
-    for y in 0..h {
-        let row = img.row(y);
-        let out = &mut buf.hsum[y * w..(y + 1) * w];
-        let mut acc: u32 = (-(r as isize)..=r as isize)
-            .map(|k| row[clamp_x(k)] as u32)
-            .sum();
-        out[0] = acc;
-        // Columns whose window needs no clamping run without bounds arithmetic.
-        let lo = (r + 1).min(w);
-        let hi = w.saturating_sub(r).max(lo);
-        for x in 1..lo {
-            acc += row[clamp_x((x + r) as isize)] as u32;
-            acc -= row[0] as u32;
-            out[x] = acc;
-        }
-        if hi > lo {
-            let adds = &row[lo + r..hi + r];
-            let subs = &row[lo - r - 1..hi - r - 1];
-            for ((o, &a), &s) in out[lo..hi].iter_mut().zip(adds).zip(subs) {
-                acc = acc + a as u32 - s as u32;
-                *o = acc;
-            }
-        }
-        for x in hi.max(1)..w {
-            acc += row[w - 1] as u32;
-            acc -= row[clamp_x(x as isize - r as isize - 1)] as u32;
-            out[x] = acc;
-        }
-    }
-    let clamp_y = |y: isize| y.clamp(0, h as isize - 1) as usize;
-    buf.vsum.clear();
-    buf.vsum.resize(w, 0);
-    for k in -(r as isize)..=r as isize {
-        let src = &buf.hsum[clamp_y(k) * w..(clamp_y(k) + 1) * w];
-        for (v, s) in buf.vsum.iter_mut().zip(src) {
-            *v += s;
-        }
-    }
+    let (pad, stride) = (sums.pad, sums.stride);
+    // Padded column of the box's left edge and one past its right edge, for pixel x = 0.
+    let (c0, c1) = (pad - r, pad + r + 1);
     let n = (window * window) as u32;
     let off = offset as u32;
     for y in 0..h {
-        if y > 0 {
-            let add = clamp_y(y as isize + r as isize) * w;
-            let sub = clamp_y(y as isize - r as isize - 1) * w;
-            let (add, sub) = (&buf.hsum[add..add + w], &buf.hsum[sub..sub + w]);
-            for ((v, a), s) in buf.vsum.iter_mut().zip(add).zip(sub) {
-                *v = *v + a - s;
-            }
-        }
+        let top = &sums.sums[(y + pad - r) * stride..][..stride];
+        let bottom = &sums.sums[(y + pad + r + 1) * stride..][..stride];
         let row = img.row(y);
         let out = &mut mask[y * w..(y + 1) * w];
+        // Equal-length slices, indexed: no bounds checks, so the loops run lane-wise.
+        let (a, b) = (&bottom[c1..c1 + w], &top[c1..c1 + w]);
+        let (c, d) = (&bottom[c0..c0 + w], &top[c0..c0 + w]);
+        let row = &row[..w];
+        let sum = |x: usize| {
+            a[x].wrapping_sub(b[x])
+                .wrapping_sub(c[x])
+                .wrapping_add(d[x])
+        };
         if bright {
             // v > mean + offset  ⇔  v·n > sum + offset·n
-            for ((o, &v), &s) in out.iter_mut().zip(row).zip(&buf.vsum) {
-                *o = (v as u32 * n > s + off * n) as u8;
+            for x in 0..w {
+                out[x] = (row[x] as u32 * n > sum(x) + off * n) as u8;
             }
         } else {
             // v < mean − offset  ⇔  (v + offset)·n < sum
-            for ((o, &v), &s) in out.iter_mut().zip(row).zip(&buf.vsum) {
-                *o = ((v as u32 + off) * n < s) as u8;
+            for x in 0..w {
+                out[x] = ((row[x] as u32 + off) * n < sum(x)) as u8;
             }
         }
     }
@@ -102,18 +155,15 @@ pub fn downscale(img: &GrayImage, factor: usize) -> GrayImage {
     let mut data = vec![0u8; w * h];
     let n = (factor * factor) as u32;
     if factor == 2 {
-        // The common case, written so that it vectorises.
-        for (y, out) in data.chunks_exact_mut(w.max(1)).enumerate().take(h) {
-            let r0 = &img.row(2 * y)[..2 * w];
-            let r1 = &img.row(2 * y + 1)[..2 * w];
-            for ((o, a), b) in out
-                .iter_mut()
-                .zip(r0.chunks_exact(2))
-                .zip(r1.chunks_exact(2))
-            {
-                *o = ((a[0] as u16 + a[1] as u16 + b[0] as u16 + b[1] as u16 + 2) >> 2) as u8;
-            }
+        // The common case, written so that it vectorises; the pairwise shuffles are cheaper
+        // in AVX2's wider lanes.
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            unsafe { halve_avx2(img, w, h, &mut data) };
+            return GrayImage::from_vec(w, h, data).expect("size matches");
         }
+        halve(img, w, h, &mut data);
         return GrayImage::from_vec(w, h, data).expect("size matches");
     }
     let mut acc = vec![0u32; w];
@@ -132,6 +182,29 @@ pub fn downscale(img: &GrayImage, factor: usize) -> GrayImage {
     GrayImage::from_vec(w, h, data).expect("size matches")
 }
 
+/// 2×2 box average of `img` into the `w × h` buffer `data`.
+#[inline(always)]
+fn halve(img: &GrayImage, w: usize, h: usize, data: &mut [u8]) {
+    for (y, out) in data.chunks_exact_mut(w.max(1)).enumerate().take(h) {
+        let r0 = &img.row(2 * y)[..2 * w];
+        let r1 = &img.row(2 * y + 1)[..2 * w];
+        for ((o, a), b) in out
+            .iter_mut()
+            .zip(r0.chunks_exact(2))
+            .zip(r1.chunks_exact(2))
+        {
+            *o = ((a[0] as u16 + a[1] as u16 + b[0] as u16 + b[1] as u16 + 2) >> 2) as u8;
+        }
+    }
+}
+
+/// [`halve`] compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn halve_avx2(img: &GrayImage, w: usize, h: usize, data: &mut [u8]) {
+    halve(img, w, h, data);
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -144,16 +217,17 @@ mod tests {
                 img.set_pixel(x, y, [30]);
             }
         }
-        let mut buf = ThresholdBuffers::default();
+        let mut sums = BoxSums::default();
+        sums.build(&img, 7);
         let mut mask = Vec::new();
-        adaptive_threshold(&img, 15, 7, false, &mut buf, &mut mask);
+        adaptive_threshold(&img, &sums, 15, 7, false, &mut mask);
         assert_eq!(mask[10 * 40 + 10], 1);
         assert_eq!(mask[5 * 40 + 5], 0);
         // The centre of a large uniform dark area is not darker than its surroundings.
-        adaptive_threshold(&img, 3, 7, false, &mut buf, &mut mask);
+        adaptive_threshold(&img, &sums, 3, 7, false, &mut mask);
         assert_eq!(mask[20 * 40 + 20], 0);
         assert_eq!(mask[10 * 40 + 10], 1);
-        adaptive_threshold(&img, 15, 7, true, &mut buf, &mut mask);
+        adaptive_threshold(&img, &sums, 15, 7, true, &mut mask);
         assert_eq!(
             mask[10 * 40 + 9],
             1,
@@ -169,10 +243,11 @@ mod tests {
                 img.set_pixel(x, y, [((x * 37 + y * 91) % 251) as u8]);
             }
         }
-        let (mut buf, mut mask) = (ThresholdBuffers::default(), Vec::new());
+        let (mut sums, mut mask) = (BoxSums::default(), Vec::new());
+        sums.build(&img, 25);
         for window in [3usize, 7, 21, 51] {
             let r = (window / 2) as isize;
-            adaptive_threshold(&img, window, 5, false, &mut buf, &mut mask);
+            adaptive_threshold(&img, &sums, window, 5, false, &mut mask);
             for y in 0..17usize {
                 for x in 0..23usize {
                     let mut sum = 0u32;
