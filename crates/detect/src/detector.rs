@@ -1,5 +1,7 @@
 //! The detection pipeline: five steps over one image.
 
+use std::cell::RefCell;
+
 use nalgebra::Point2;
 use tagtrail_image::GrayImage;
 use tagtrail_markers::Dictionary;
@@ -9,9 +11,22 @@ use crate::config::DetectConfig;
 use crate::decode::{DecodeFailure, decode, order_corners};
 use crate::quad::fit_quad;
 use crate::refine::{refine_corners, snap_quad};
-use crate::segment::{components, trace_outer};
-use crate::threshold::{BoxSums, adaptive_threshold, downscale};
+use crate::segment::{SegmentBuffers, components, trace_outer};
+use crate::threshold::{BoxSums, adaptive_threshold, downscale_into};
 use crate::verify::{PatternCheck, check_pattern};
+
+/// Segmentation buffers, one set per thread (see [`Detector::detect_filtered`]).
+#[derive(Default)]
+struct Scratch {
+    small: Vec<u8>,
+    sums: BoxSums,
+    mask: Vec<u8>,
+    segments: SegmentBuffers,
+}
+
+thread_local! {
+    static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
+}
 
 /// A detected marker.
 #[derive(Debug, Clone, PartialEq)]
@@ -149,25 +164,56 @@ impl Detector {
         enough: usize,
     ) -> DetectionReport {
         let mut report = DetectionReport::default();
-        let cfg = &self.config;
         if img.width() < 8 || img.height() < 8 {
             return report;
         }
+        // Buffers reused on this thread from frame to frame: fresh multi-megabyte buffers
+        // cost page faults and zeroing every frame. (Borrowed already only if detection were
+        // re-entered on this thread; then fresh ones.)
+        SCRATCH.with(|cell| match cell.try_borrow_mut() {
+            Ok(mut scratch) => {
+                self.segment_and_read(img, factor, wanted, enough, &mut scratch, &mut report)
+            }
+            Err(_) => self.segment_and_read(
+                img,
+                factor,
+                wanted,
+                enough,
+                &mut Scratch::default(),
+                &mut report,
+            ),
+        });
+        report.detections.sort_by_key(|d| (d.dictionary, d.id));
+        report
+    }
+
+    /// Steps 1-5 of [`Detector::detect_filtered`] with the thread's buffers.
+    fn segment_and_read(
+        &self,
+        img: &GrayImage,
+        factor: usize,
+        wanted: &dyn Fn(usize, usize) -> bool,
+        enough: usize,
+        scratch: &mut Scratch,
+        report: &mut DetectionReport,
+    ) {
+        let cfg = &self.config;
         // 1. The image to segment: full resolution or downscaled (corners are mapped back).
         let factor = factor.clamp(1, (img.width().min(img.height()) / 8).max(1));
-        let small;
-        let seg_img = if factor > 1 {
-            small = downscale(img, factor);
-            &small
-        } else {
-            img
-        };
+        let small =
+            (factor > 1).then(|| downscale_into(img, factor, std::mem::take(&mut scratch.small)));
+        let seg_img = small.as_ref().unwrap_or(img);
         let scale = factor as f64;
         let (w, h) = (seg_img.width(), seg_img.height());
         let min_side = ((cfg.quad.min_side_px / scale) * 0.8).floor().max(3.0) as u32;
         let max_side =
             ((img.width().max(img.height()) as f64 * cfg.quad.max_side_rate / scale) * 1.2) as u32;
-        let mut mask = Vec::new();
+        let Scratch {
+            sums,
+            mask,
+            segments,
+            ..
+        } = scratch;
         let polarities: &[bool] = if cfg.decode.detect_inverted {
             &[false, true]
         } else {
@@ -180,24 +226,16 @@ impl Detector {
             .map(|&window| ((window as f64 / scale).round() as usize).max(3) | 1)
             .collect();
         // 2. Threshold: one set of box sums for every window.
-        let mut sums = BoxSums::default();
         sums.build(seg_img, windows.iter().max().map_or(1, |w| w / 2));
         for &window in &windows {
             for &bright in polarities {
-                adaptive_threshold(
-                    seg_img,
-                    &sums,
-                    window,
-                    cfg.threshold.offset,
-                    bright,
-                    &mut mask,
-                );
+                adaptive_threshold(seg_img, sums, window, cfg.threshold.offset, bright, mask);
                 // 3. Components and their outer contours → quads.
-                let comps = components(&mask, w, h, min_side, max_side);
+                let comps = components(mask, w, h, min_side, max_side, segments);
                 report.components += comps.len();
                 for c in comps {
                     let max_len = 4 * (c.x1 - c.x0 + c.y1 - c.y0 + 2) as usize + 16;
-                    let Some(contour) = trace_outer(&mask, w, h, c.start, max_len) else {
+                    let Some(contour) = trace_outer(mask, w, h, c.start, max_len) else {
                         continue;
                     };
                     let Some(q) = fit_quad(&contour, &cfg.quad, scale, w, h) else {
@@ -214,15 +252,16 @@ impl Detector {
                         continue; // found in an earlier pass
                     }
                     // 4. Decode, 5. refine (and re-read on the refined corners).
-                    self.decode_and_refine(img, &quad, wanted, &mut report);
+                    self.decode_and_refine(img, &quad, wanted, report);
                 }
             }
             if report.detections.len() >= enough {
                 break;
             }
         }
-        report.detections.sort_by_key(|d| (d.dictionary, d.id));
-        report
+        if let Some(small) = small {
+            scratch.small = small.into_vec();
+        }
     }
 
     fn decode_and_refine(

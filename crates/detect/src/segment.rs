@@ -37,6 +37,18 @@ fn find(parent: &mut [u32], mut i: u32) -> u32 {
     i
 }
 
+/// Buffers of [`components`], reused from frame to frame.
+#[derive(Default)]
+pub struct SegmentBuffers {
+    runs: Vec<Run>,
+    row_start: Vec<usize>,
+    parent: Vec<u32>,
+    comp_of_root: Vec<u32>,
+}
+
+/// Eight mask bytes of 1: a word inside a run.
+const ALL_MARKED: u64 = 0x0101_0101_0101_0101;
+
 /// Components of `mask` (1 = marked) whose bounding box side lies in `[min_side, max_side]`.
 pub fn components(
     mask: &[u8],
@@ -44,16 +56,36 @@ pub fn components(
     height: usize,
     min_side: u32,
     max_side: u32,
+    buf: &mut SegmentBuffers,
 ) -> Vec<Component> {
-    let mut runs: Vec<Run> = Vec::new();
-    let mut row_start = Vec::with_capacity(height + 1);
+    let SegmentBuffers {
+        runs,
+        row_start,
+        parent,
+        comp_of_root,
+    } = buf;
+    runs.clear();
+    row_start.clear();
     for y in 0..height {
         row_start.push(runs.len());
         let row = &mask[y * width..(y + 1) * width];
         let mut x = 0;
+        // Words of eight pixels that are all unmarked outside a run, or all marked inside
+        // one, are skipped whole: most of a mask is one or the other.
+        let word = |x: usize| -> Option<u64> {
+            row.get(x..x + 8)
+                .map(|b| u64::from_le_bytes(b.try_into().expect("eight bytes")))
+        };
         while x < width {
+            if word(x) == Some(0) {
+                x += 8;
+                continue;
+            }
             if row[x] != 0 {
                 let x0 = x;
+                while word(x) == Some(ALL_MARKED) {
+                    x += 8;
+                }
                 while x < width && row[x] != 0 {
                     x += 1;
                 }
@@ -68,7 +100,8 @@ pub fn components(
         }
     }
     row_start.push(runs.len());
-    let mut parent: Vec<u32> = (0..runs.len() as u32).collect();
+    parent.clear();
+    parent.extend(0..runs.len() as u32);
     for y in 1..height {
         let (mut a, a_end) = (row_start[y - 1], row_start[y]);
         let (mut b, b_end) = (row_start[y], row_start[y + 1]);
@@ -80,7 +113,7 @@ pub fn components(
             } else if rb.x1 < ra.x0 {
                 b += 1;
             } else {
-                let (pa, pb) = (find(&mut parent, a as u32), find(&mut parent, b as u32));
+                let (pa, pb) = (find(parent, a as u32), find(parent, b as u32));
                 if pa != pb {
                     // Keep the earlier run as root so that the root is the topmost-leftmost.
                     let (lo, hi) = if pa < pb { (pa, pb) } else { (pb, pa) };
@@ -94,10 +127,11 @@ pub fn components(
             }
         }
     }
-    let mut comp_of_root: Vec<u32> = vec![u32::MAX; runs.len()];
+    comp_of_root.clear();
+    comp_of_root.resize(runs.len(), u32::MAX);
     let mut comps: Vec<Component> = Vec::new();
     for i in 0..runs.len() {
-        let root = find(&mut parent, i as u32) as usize;
+        let root = find(parent, i as u32) as usize;
         let r = runs[i];
         if comp_of_root[root] == u32::MAX {
             comp_of_root[root] = comps.len() as u32;
@@ -222,14 +256,17 @@ mod tests {
         }
         // A diagonal neighbour joins (8-connectivity).
         m[8 * 30 + 7] = 1;
-        let c = components(&m, 30, 30, 1, 100);
+        let c = components(&m, 30, 30, 1, 100, &mut SegmentBuffers::default());
         assert_eq!(c.len(), 2);
         assert_eq!(
             (c[0].x0, c[0].y0, c[0].x1, c[0].y1, c[0].area),
             (2, 3, 7, 8, 26)
         );
         assert_eq!(c[0].start, (2, 3));
-        assert_eq!(components(&m, 30, 30, 7, 100).len(), 1);
+        assert_eq!(
+            components(&m, 30, 30, 7, 100, &mut SegmentBuffers::default()).len(),
+            1
+        );
     }
 
     #[test]
@@ -245,7 +282,7 @@ mod tests {
         for x in 1..7 {
             m[5 * w + x] = 1;
         }
-        let c = components(&m, w, w, 1, 100);
+        let c = components(&m, w, w, 1, 100, &mut SegmentBuffers::default());
         assert_eq!(c.len(), 1);
         assert_eq!(c[0].start, (1, 0));
     }

@@ -151,8 +151,14 @@ fn threshold_rows(
 
 /// Box-averages the image by an integer factor (for the downscaled segmentation pass).
 pub fn downscale(img: &GrayImage, factor: usize) -> GrayImage {
+    downscale_into(img, factor, Vec::new())
+}
+
+/// [`downscale`] into `data`'s allocation (reused from frame to frame).
+pub fn downscale_into(img: &GrayImage, factor: usize, mut data: Vec<u8>) -> GrayImage {
     let (w, h) = (img.width() / factor, img.height() / factor);
-    let mut data = vec![0u8; w * h];
+    // Every element is overwritten below: only the length must be right.
+    data.resize(w * h, 0);
     let n = (factor * factor) as u32;
     if factor == 2 {
         // The common case, written so that it vectorises; the pairwise shuffles are cheaper
