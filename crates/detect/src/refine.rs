@@ -405,12 +405,50 @@ fn norm_cdf_pdf(z: f64) -> (f64, f64) {
         1.061_405_429,
     ];
     let x = z.abs() * std::f64::consts::FRAC_1_SQRT_2;
-    let e = (-0.5 * z * z).exp();
+    let e = exp_neg(-0.5 * z * z);
     let t = 1.0 / (1.0 + P * x);
     let poly = t * (A[0] + t * (A[1] + t * (A[2] + t * (A[3] + t * A[4]))));
     let half_erfc = 0.5 * poly * e;
     let cdf = if z >= 0.0 { 1.0 - half_erfc } else { half_erfc };
     (cdf, 0.398_942_280_401_432_7 * e)
+}
+
+/// `exp(x)` for `x ≤ 0`, to a relative 3e-13 (the erf above is good to 1.5e-7): inlined
+/// range reduction and a degree-10 Taylor polynomial. The edge and outline fits take two
+/// exponentials per pixel and evaluation, and libm's call was a third of their time.
+#[inline(always)]
+fn exp_neg(x: f64) -> f64 {
+    const LN2_HI: f64 = 0.693_147_180_369_123_8;
+    const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
+    if x < -708.0 {
+        return 0.0;
+    }
+    let x = x.min(0.0);
+    // k = x / ln 2 rounded (truncation of a value ≤ 0.5 rounds it; no rounding instruction
+    // on baseline x86-64), so |r| ≤ ln 2 / 2.
+    let k = (x * std::f64::consts::LOG2_E - 0.5) as i64;
+    let kf = k as f64;
+    let r = (x - kf * LN2_HI) - kf * LN2_LO;
+    // 1/n! for n = 0..=10.
+    const C: [f64; 11] = [
+        1.0,
+        1.0,
+        0.5,
+        0.166_666_666_666_666_66,
+        0.041_666_666_666_666_664,
+        0.008_333_333_333_333_333,
+        0.001_388_888_888_888_889,
+        0.000_198_412_698_412_698_4,
+        2.480_158_730_158_73e-5,
+        2.755_731_922_398_589_3e-6,
+        2.755_731_922_398_589e-7,
+    ];
+    let mut p = C[10];
+    for c in C[..10].iter().rev() {
+        p = p * r + c;
+    }
+    // 2^k from the exponent bits (k ≥ −1022 here).
+    p * f64::from_bits(((k + 1023) as u64) << 52)
 }
 
 /// Levenberg-Marquardt on `I = B + C·R(n(φ)·p − ρ; σ)`; returns `(φ, ρ)`.
@@ -506,6 +544,20 @@ pub(crate) fn intersect(
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn exp_neg_matches_the_library() {
+        let mut worst: f64 = 0.0;
+        for i in 0..=200_000 {
+            let x = -(i as f64) * 7.0e-4 - if i % 7 == 0 { 1e-9 } else { 0.0 };
+            let want = x.exp();
+            worst = worst.max(((super::exp_neg(x) - want) / want).abs());
+        }
+        assert!(worst < 1e-12, "relative error {worst:e}");
+        assert_eq!(super::exp_neg(0.0), 1.0);
+        assert_eq!(super::exp_neg(-800.0), 0.0);
+    }
+
     use super::*;
 
     /// A marker of `m×m` cells (black border, inner cells by `white(r, c)`) whose corners map
