@@ -226,7 +226,7 @@ impl Detector {
             .map(|&window| ((window as f64 / scale).round() as usize).max(3) | 1)
             .collect();
         // 2. Threshold: one set of box sums for every window.
-        sums.build(seg_img, windows.iter().max().map_or(1, |w| w / 2));
+        sums.build(seg_img, windows.iter().max().map_or(1, |k| k / 2));
         for &window in &windows {
             for &bright in polarities {
                 adaptive_threshold(seg_img, sums, window, cfg.threshold.offset, bright, mask);
