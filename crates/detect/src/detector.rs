@@ -558,6 +558,28 @@ mod tests {
         ));
     }
 
+    /// The thread's buffers carry nothing from one frame to the next: a large frame, then
+    /// smaller ones, read as they do on a fresh thread.
+    #[test]
+    fn buffers_reused_across_frame_sizes_change_nothing() {
+        let dict = Dictionary::predefined("DICT_4X4_50").unwrap();
+        let det = Detector::new(DetectConfig::default(), vec![dict.clone()]).unwrap();
+        let (big, _) = page_with_marker(&dict, 3, 40, 700, 400, 1);
+        let (small, _) = page_with_marker(&dict, 9, 12, 60, 30, 2);
+        let (tiny, _) = page_with_marker(&dict, 21, 6, 12, 12, 0);
+        let fresh = |img: &GrayImage| {
+            let (det, img) = (det.clone(), img.clone());
+            std::thread::spawn(move || det.detect(&img)).join().unwrap()
+        };
+        let frames = [&big, &small, &tiny];
+        let want = frames.map(fresh);
+        for k in [0, 1, 2, 1, 0, 2] {
+            let got = det.detect(frames[k]);
+            assert_eq!(got, want[k], "frame {k}");
+            assert_eq!(got.len(), 1, "frame {k}");
+        }
+    }
+
     #[test]
     fn several_dictionaries_in_one_pass() {
         let a = Dictionary::predefined("DICT_4X4_50").unwrap();

@@ -236,6 +236,81 @@ pub fn trace_outer(
 mod tests {
     use super::*;
 
+    /// Components against a flood fill, on random masks with long runs (which the word-wise
+    /// scan skips) and short ones, of widths that are and are not multiples of eight.
+    #[test]
+    fn components_match_a_flood_fill() {
+        let mut state = 12345u64;
+        let mut rand = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 33) as usize
+        };
+        let mut buf = SegmentBuffers::default();
+        for (w, h) in [(64usize, 40usize), (67, 53), (9, 31)] {
+            let mut m = vec![0u8; w * h];
+            for y in 0..h {
+                let mut x = 0;
+                while x < w {
+                    let len = 1 + rand() % 20;
+                    let on = rand() % 3 == 0;
+                    for xx in x..(x + len).min(w) {
+                        m[y * w + xx] = on as u8;
+                    }
+                    x += len;
+                }
+            }
+            let mut got: Vec<(u32, u32, u32, u32, u32)> = components(&m, w, h, 1, 1000, &mut buf)
+                .iter()
+                .map(|c| (c.x0, c.y0, c.x1, c.y1, c.area))
+                .collect();
+            let mut seen = vec![false; w * h];
+            let mut want = Vec::new();
+            for start in 0..w * h {
+                if m[start] == 0 || seen[start] {
+                    continue;
+                }
+                let (mut stack, mut b) = (vec![start], (u32::MAX, u32::MAX, 0u32, 0u32, 0u32));
+                seen[start] = true;
+                while let Some(p) = stack.pop() {
+                    let (x, y) = ((p % w) as i64, (p / w) as i64);
+                    b = (
+                        b.0.min(x as u32),
+                        b.1.min(y as u32),
+                        b.2.max(x as u32),
+                        b.3.max(y as u32),
+                        b.4 + 1,
+                    );
+                    for (dx, dy) in [
+                        (-1, -1),
+                        (0, -1),
+                        (1, -1),
+                        (-1, 0),
+                        (1, 0),
+                        (-1, 1),
+                        (0, 1),
+                        (1, 1),
+                    ] {
+                        let (nx, ny) = (x + dx, y + dy);
+                        if nx < 0 || ny < 0 || nx >= w as i64 || ny >= h as i64 {
+                            continue;
+                        }
+                        let q = ny as usize * w + nx as usize;
+                        if m[q] != 0 && !seen[q] {
+                            seen[q] = true;
+                            stack.push(q);
+                        }
+                    }
+                }
+                want.push(b);
+            }
+            got.sort_unstable();
+            want.sort_unstable();
+            assert_eq!(got, want, "{w}x{h}");
+        }
+    }
+
     fn square_mask(w: usize, x0: usize, y0: usize, s: usize) -> Vec<u8> {
         let mut m = vec![0u8; w * w];
         for y in y0..y0 + s {

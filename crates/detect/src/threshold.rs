@@ -273,6 +273,31 @@ mod tests {
     }
 
     #[test]
+    fn reused_buffers_give_what_fresh_ones_give() {
+        let img = |w: usize, h: usize, seed: usize| {
+            let mut im = GrayImage::filled(w, h, 0);
+            for y in 0..h {
+                for x in 0..w {
+                    im.set_pixel(x, y, [((x * 37 + y * 91 + seed) % 251) as u8]);
+                }
+            }
+            im
+        };
+        let (mut sums, mut mask) = (BoxSums::default(), Vec::new());
+        for (w, h, pad, window) in [(90, 70, 11, 23), (23, 17, 4, 9), (40, 41, 25, 51)] {
+            let im = img(w, h, w * h);
+            sums.build(&im, pad);
+            adaptive_threshold(&im, &sums, window, 5, false, &mut mask);
+            let (mut fresh, mut want) = (BoxSums::default(), Vec::new());
+            fresh.build(&im, pad);
+            adaptive_threshold(&im, &fresh, window, 5, false, &mut want);
+            assert_eq!(mask, want, "{w}x{h}");
+            let small = downscale_into(&im, 2, downscale(&img(w + 10, h + 10, 1), 2).into_vec());
+            assert_eq!(small, downscale(&im, 2));
+        }
+    }
+
+    #[test]
     fn downscale_averages() {
         let img = GrayImage::from_vec(4, 2, vec![0, 100, 200, 200, 100, 200, 0, 0]).unwrap();
         assert_eq!(downscale(&img, 2).as_bytes(), &[100, 100]);
