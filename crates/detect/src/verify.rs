@@ -147,11 +147,7 @@ pub fn check_pattern(img: &GrayImage, quad: &[Point2<f64>; 4], m: usize) -> Opti
                 continue;
             }
             judged += 1;
-            let p = data[(y * w + x) as usize] as f64;
-            let past = if me { t - p } else { p - t };
-            if past > WRONG_MARGIN * contrast {
-                wrong += 1;
-            }
+            wrong += reads_wrong(data[(y * w + x) as usize], me, t, contrast) as usize;
         }
     }
     let (quiet_judged, quiet_wrong) = check_quiet_zone(img, quad, m, !white[0], t, contrast)?;
@@ -161,6 +157,15 @@ pub fn check_pattern(img: &GrayImage, quad: &[Point2<f64>; 4], m: usize) -> Opti
         quiet_judged,
         quiet_wrong,
     })
+}
+
+/// Whether pixel value `p`, expected light (or dark), is past the threshold `t` the other way
+/// by more than [`WRONG_MARGIN`] of the contrast.
+#[inline(always)]
+fn reads_wrong(p: u8, light: bool, t: f64, contrast: f64) -> bool {
+    let p = p as f64;
+    let past = if light { t - p } else { p - t };
+    past > WRONG_MARGIN * contrast
 }
 
 /// How far beyond the border the quiet-zone strip reaches, in cells. A printed marker's quiet
@@ -249,11 +254,7 @@ fn check_quiet_zone(
                     continue;
                 }
                 judged += 1;
-                let p = data[(y * w + x) as usize] as f64;
-                let past = if light { t - p } else { p - t };
-                if past > WRONG_MARGIN * contrast {
-                    wrong += 1;
-                }
+                wrong += reads_wrong(data[(y * w + x) as usize], light, t, contrast) as usize;
             }
         }
         // The side with the largest wrong fraction (the most judged one among equals).
