@@ -170,18 +170,13 @@ impl Detector {
         // Buffers reused on this thread from frame to frame: fresh multi-megabyte buffers
         // cost page faults and zeroing every frame. (Borrowed already only if detection were
         // re-entered on this thread; then fresh ones.)
-        SCRATCH.with(|cell| match cell.try_borrow_mut() {
-            Ok(mut scratch) => {
-                self.segment_and_read(img, factor, wanted, enough, &mut scratch, &mut report)
-            }
-            Err(_) => self.segment_and_read(
-                img,
-                factor,
-                wanted,
-                enough,
-                &mut Scratch::default(),
-                &mut report,
-            ),
+        SCRATCH.with(|cell| {
+            let (mut borrowed, mut fresh) = (cell.try_borrow_mut().ok(), None);
+            let scratch = match borrowed.as_deref_mut() {
+                Some(s) => s,
+                None => fresh.insert(Scratch::default()),
+            };
+            self.segment_and_read(img, factor, wanted, enough, scratch, &mut report);
         });
         report.detections.sort_by_key(|d| (d.dictionary, d.id));
         report
@@ -351,14 +346,7 @@ impl Detector {
             });
             return;
         }
-        let reject = if pattern.contradicts() {
-            Some(DecodeFailure::PatternMismatch)
-        } else if cfg.decode.require_quiet_zone && pattern.quiet_zone_contradicts() {
-            Some(DecodeFailure::QuietZone)
-        } else {
-            None
-        };
-        if let Some(reason) = reject {
+        if let Some(reason) = pattern.rejection(cfg.decode.require_quiet_zone) {
             report.rejected.push(Rejected {
                 corners: order_corners(&corners, decoded.rotation),
                 reason,
@@ -422,9 +410,7 @@ impl Detector {
         // Unlike a search (see `DecodeFailure::Unverified`), reading the one expected code in
         // the expected orientation exactly where it should be is evidence enough without the
         // pattern check, which small markers do not allow.
-        if pattern.contradicts()
-            || (cfg.decode.require_quiet_zone && pattern.quiet_zone_contradicts())
-        {
+        if pattern.rejection(cfg.decode.require_quiet_zone).is_some() {
             return None;
         }
         Some(Detection {

@@ -6,11 +6,11 @@
 //! corrects no bits (DICT_4X4_50 matches a random 16-bit pattern once in 330). Such a pattern
 //! has edges where the marker has none; this check looks for them.
 
-use nalgebra::Point2;
+use nalgebra::{Matrix3, Point2};
 use tagtrail_geometry::Homography;
 use tagtrail_image::GrayImage;
 
-use crate::decode::{grid_square, otsu, sample_cells};
+use crate::decode::{DecodeFailure, grid_square, otsu, sample_cells};
 
 /// What the pixels inside the quad say about the decoded cell pattern (the default: nothing
 /// judged).
@@ -42,6 +42,18 @@ impl PatternCheck {
         self.quiet_wrong >= MIN_WRONG_PIXELS
             && self.quiet_wrong as f64 > MAX_QUIET_WRONG_FRACTION * self.quiet_judged as f64
     }
+
+    /// Why the marker is rejected, if it is: the cell pattern first, then (when
+    /// `require_quiet_zone`) the quiet zone.
+    pub fn rejection(&self, require_quiet_zone: bool) -> Option<DecodeFailure> {
+        if self.contradicts() {
+            Some(DecodeFailure::PatternMismatch)
+        } else if require_quiet_zone && self.quiet_zone_contradicts() {
+            Some(DecodeFailure::QuietZone)
+        } else {
+            None
+        }
+    }
 }
 
 /// Wrong pixels tolerated whatever the marker's size.
@@ -58,6 +70,40 @@ const MAX_QUIET_WRONG_FRACTION: f64 = 0.05;
 const EDGE_GUARD_PX: f64 = 1.5;
 /// ... nor closer than this fraction of a cell, for large markers with residual perspective error.
 const EDGE_GUARD_CELLS: f64 = 0.18;
+
+/// Image pixel `(x, y)` in grid coordinates through the image → grid homography `h`:
+/// `(u, v, w)` with `w` the projective denominator.
+#[inline(always)]
+fn to_grid_at(h: &Matrix3<f64>, x: f64, y: f64) -> (f64, f64, f64) {
+    let zw = h[(2, 0)] * x + h[(2, 1)] * y + h[(2, 2)];
+    let u = (h[(0, 0)] * x + h[(0, 1)] * y + h[(0, 2)]) / zw;
+    let v = (h[(1, 0)] * x + h[(1, 1)] * y + h[(1, 2)]) / zw;
+    (u, v, zw)
+}
+
+/// The edge guard along grid axis `axis` (0: u, 1: v) at a pixel whose coordinate on that
+/// axis is `g` and denominator `zw`, in grid units and squared (no square root per pixel),
+/// from the local scale: an oblique marker's cells are longer one way, and a guard sized by
+/// its short side would leave a misplaced hole of the long way unjudged.
+#[inline(always)]
+fn guard2(h: &Matrix3<f64>, axis: usize, g: f64, zw: f64) -> f64 {
+    const PX2: f64 = EDGE_GUARD_PX * EDGE_GUARD_PX;
+    const CELLS2: f64 = EDGE_GUARD_CELLS * EDGE_GUARD_CELLS;
+    let (gx, gy) = (h[(axis, 0)] - g * h[(2, 0)], h[(axis, 1)] - g * h[(2, 1)]);
+    (PX2 * ((gx * gx + gy * gy) / (zw * zw))).max(CELLS2)
+}
+
+/// The pixel box `(x0, x1, y0, y1)` (inclusive) around `points`, clipped to a `w × h` image.
+fn pixel_box(points: &[Point2<f64>], w: i64, h: i64) -> (i64, i64, i64, i64) {
+    let lo = |f: fn(&Point2<f64>) -> f64| points.iter().map(f).fold(f64::MAX, f64::min);
+    let hi = |f: fn(&Point2<f64>) -> f64| points.iter().map(f).fold(f64::MIN, f64::max);
+    (
+        (lo(|p| p.x).floor() as i64).max(0),
+        (hi(|p| p.x).ceil() as i64).min(w - 1),
+        (lo(|p| p.y).floor() as i64).max(0),
+        (hi(|p| p.y).ceil() as i64).min(h - 1),
+    )
+}
 /// A pixel is wrong when it is past the threshold by this fraction of the contrast: noise and
 /// uneven light do not reach it, a printed edge does.
 const WRONG_MARGIN: f64 = 0.15;
@@ -85,25 +131,16 @@ pub fn check_pattern(img: &GrayImage, quad: &[Point2<f64>; 4], m: usize) -> Opti
         return Some(PatternCheck::default());
     }
     let (w, h) = (img.width() as i64, img.height() as i64);
-    let x0 = quad.iter().map(|p| p.x).fold(f64::MAX, f64::min).floor() as i64;
-    let x1 = quad.iter().map(|p| p.x).fold(f64::MIN, f64::max).ceil() as i64;
-    let y0 = quad.iter().map(|p| p.y).fold(f64::MAX, f64::min).floor() as i64;
-    let y1 = quad.iter().map(|p| p.y).fold(f64::MIN, f64::max).ceil() as i64;
+    let (x0, x1, y0, y1) = pixel_box(quad, w, h);
     let data = img.as_bytes();
     let cell_white = |r: i64, c: i64| -> Option<bool> {
         (r >= 0 && c >= 0 && r < m as i64 && c < m as i64)
             .then(|| white[r as usize * m + c as usize])
     };
-    let hm = |r: usize, c: usize| to_grid[(r, c)];
-    const PX2: f64 = EDGE_GUARD_PX * EDGE_GUARD_PX;
-    const CELLS2: f64 = EDGE_GUARD_CELLS * EDGE_GUARD_CELLS;
     let (mut judged, mut wrong) = (0usize, 0usize);
-    for y in y0.max(0)..=y1.min(h - 1) {
-        for x in x0.max(0)..=x1.min(w - 1) {
-            let (xf, yf) = (x as f64, y as f64);
-            let zw = hm(2, 0) * xf + hm(2, 1) * yf + hm(2, 2);
-            let u = (hm(0, 0) * xf + hm(0, 1) * yf + hm(0, 2)) / zw;
-            let v = (hm(1, 0) * xf + hm(1, 1) * yf + hm(1, 2)) / zw;
+    for y in y0..=y1 {
+        for x in x0..=x1 {
+            let (u, v, zw) = to_grid_at(&to_grid, x as f64, y as f64);
             if !(u > 0.0 && v > 0.0 && u < mf && v < mf) {
                 continue;
             }
@@ -112,16 +149,7 @@ pub fn check_pattern(img: &GrayImage, quad: &[Point2<f64>; 4], m: usize) -> Opti
             let (c, r) = (u as i64, v as i64);
             let (fu, fv) = (u - c as f64, v - r as f64);
             let me = white[r as usize * m + c as usize];
-            // The guard in grid units along each axis, from the local scale: an oblique
-            // marker's cells are longer one way, and a guard sized by its short side would
-            // leave a misplaced hole of the long way unjudged.
-            // Squared, so no square root per pixel.
-            let grad2 = |row: usize, g: f64| {
-                let (gx, gy) = (hm(row, 0) - g * hm(2, 0), hm(row, 1) - g * hm(2, 1));
-                (gx * gx + gy * gy) / (zw * zw)
-            };
-            let gu2 = (PX2 * grad2(0, u)).max(CELLS2);
-            let gv2 = (PX2 * grad2(1, v)).max(CELLS2);
+            let (gu2, gv2) = (guard2(&to_grid, 0, u, zw), guard2(&to_grid, 1, v, zw));
             // Too near an edge of the expected pattern (a neighbour of the other colour, or
             // the outside of the marker, which may be anything)?
             let near = |dr: i64, dc: i64, d: f64, g2: f64| {
@@ -150,7 +178,8 @@ pub fn check_pattern(img: &GrayImage, quad: &[Point2<f64>; 4], m: usize) -> Opti
             wrong += reads_wrong(data[(y * w + x) as usize], me, t, contrast) as usize;
         }
     }
-    let (quiet_judged, quiet_wrong) = check_quiet_zone(img, quad, m, !white[0], t, contrast)?;
+    let (quiet_judged, quiet_wrong) =
+        check_quiet_zone(img, quad, &to_grid, m, !white[0], t, contrast)?;
     Some(PatternCheck {
         judged,
         wrong,
@@ -182,6 +211,7 @@ const QUIET_SAMPLES: f64 = 1024.0;
 fn check_quiet_zone(
     img: &GrayImage,
     quad: &[Point2<f64>; 4],
+    to_grid: &Matrix3<f64>,
     m: usize,
     light: bool,
     t: f64,
@@ -189,7 +219,6 @@ fn check_quiet_zone(
 ) -> Option<(usize, usize)> {
     let mf = m as f64;
     let square = grid_square(m);
-    let to_grid = Homography::from_4_points(quad, &square).ok()?.0;
     let to_img = Homography::from_4_points(&square, quad).ok()?;
     let q = QUIET_OUTER_CELLS;
     // A ring reaching past the horizon (the homography's denominator changing sign) is not
@@ -213,10 +242,7 @@ fn check_quiet_zone(
         ((-q, 0.0, 0.0, mf), 0, 0.0),
     ];
     let (w, h) = (img.width() as i64, img.height() as i64);
-    let hm = |r: usize, c: usize| to_grid[(r, c)];
     let data = img.as_bytes();
-    const PX2: f64 = EDGE_GUARD_PX * EDGE_GUARD_PX;
-    const CELLS2: f64 = EDGE_GUARD_CELLS * EDGE_GUARD_CELLS;
     let mut worst = (0usize, 0usize);
     for ((u0, v0, u1, v1), row, edge) in strips {
         let corners: Vec<Point2<f64>> = [(u0, v0), (u1, v0), (u1, v1), (u0, v1)]
@@ -226,31 +252,20 @@ fn check_quiet_zone(
         if corners.len() < 4 {
             return Some((0, 0));
         }
-        let lo = |f: fn(&Point2<f64>) -> f64| corners.iter().map(f).fold(f64::MAX, f64::min);
-        let hi = |f: fn(&Point2<f64>) -> f64| corners.iter().map(f).fold(f64::MIN, f64::max);
-        let x0 = (lo(|p| p.x).floor() as i64).max(0);
-        let x1 = (hi(|p| p.x).ceil() as i64).min(w - 1);
-        let y0 = (lo(|p| p.y).floor() as i64).max(0);
-        let y1 = (hi(|p| p.y).ceil() as i64).min(h - 1);
+        let (x0, x1, y0, y1) = pixel_box(&corners, w, h);
         // A large marker's strip is read on a sparser lattice: a few hundred pixels decide.
         let area = ((x1 - x0 + 1).max(0) * (y1 - y0 + 1).max(0)) as f64;
         let step = ((area / QUIET_SAMPLES).sqrt() as usize).max(1);
         let (mut judged, mut wrong) = (0usize, 0usize);
         for y in (y0..=y1).step_by(step) {
             for x in (x0..=x1).step_by(step) {
-                let (xf, yf) = (x as f64, y as f64);
-                let zw = hm(2, 0) * xf + hm(2, 1) * yf + hm(2, 2);
-                let u = (hm(0, 0) * xf + hm(0, 1) * yf + hm(0, 2)) / zw;
-                let v = (hm(1, 0) * xf + hm(1, 1) * yf + hm(1, 2)) / zw;
+                let (u, v, zw) = to_grid_at(to_grid, x as f64, y as f64);
                 if !(u >= u0 && u <= u1 && v >= v0 && v <= v1) {
                     continue;
                 }
                 let g = if row == 0 { u } else { v };
                 let depth = (g - edge).abs();
-                // The guard across the side in grid units, from the local scale (as above).
-                let (gx, gy) = (hm(row, 0) - g * hm(2, 0), hm(row, 1) - g * hm(2, 1));
-                let guard2 = (PX2 * (gx * gx + gy * gy) / (zw * zw)).max(CELLS2);
-                if depth * depth < guard2 {
+                if depth * depth < guard2(to_grid, row, g, zw) {
                     continue;
                 }
                 judged += 1;
