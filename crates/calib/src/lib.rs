@@ -10,6 +10,8 @@
 //! value that keeps every observation and residual so it can be audited or re-solved.
 #![deny(missing_docs)]
 
+/// How the lens bends straight lines near a pixel (for corner fits with a camera estimate).
+pub mod bend;
 /// Correspondences of any marker layout (GridBoard, arena).
 pub mod board;
 /// The pipeline: checks, start, solve, outlier rounds, measures.
@@ -51,4 +53,4 @@ pub use error::CalibError;
 pub use model::{LensModel, ModelFlags};
 pub use observation::{Correspondence, MarkerObservation, View};
 pub use select::{SelectConfig, select_views, sharpness};
-pub use subpix::{SubpixConfig, SubpixMethod};
+pub use subpix::{SubpixConfig, SubpixMethod, refine_corners_through};

@@ -15,8 +15,10 @@
 
 use nalgebra::Point2;
 use serde::{Deserialize, Serialize};
+use tagtrail_geometry::CameraModel;
 use tagtrail_image::GrayImage;
 
+use crate::bend::Bend;
 use crate::xjunction::XFit;
 
 /// Refinement parameters.
@@ -240,12 +242,37 @@ pub fn refine_corners(img: &GrayImage, corners: &mut [Point2<f64>], config: &Sub
             continue;
         }
         if config.method == SubpixMethod::XJunction
-            && let Some(f) = xfit.fit(img, start, h as f64 + 0.5, XFIT_ITERATIONS)
+            && let Some(f) = xfit.fit(img, start, h as f64 + 0.5, XFIT_ITERATIONS, None)
         {
             *corner = f;
             continue;
         }
         *corner = gradient.refine(img, start, config);
+    }
+}
+
+/// Fits each corner again, from its current position, as the crossing of the arcs that `lens`
+/// (a camera estimate) makes of straight edges (`bend.rs`): the second pass of a calibration.
+/// Only the X-junction fit models the bend, so a corner it refuses (or any corner, under the
+/// gradient method) keeps its position.
+pub fn refine_corners_through(
+    img: &GrayImage,
+    corners: &mut [Point2<f64>],
+    config: &SubpixConfig,
+    lens: &CameraModel,
+) {
+    if config.method != SubpixMethod::XJunction || img.width() == 0 || img.height() == 0 {
+        return;
+    }
+    let r = config.half_window.max(1) as f64 + 0.5;
+    let mut xfit = XFit::default();
+    for corner in corners.iter_mut() {
+        let Some(bend) = Bend::of_lens(lens, *corner) else {
+            continue;
+        };
+        if let Some(f) = xfit.fit(img, *corner, r, XFIT_ITERATIONS, Some(&bend)) {
+            *corner = f;
+        }
     }
 }
 

@@ -24,8 +24,10 @@
 //! the window's gradients (Förstner's closed form on the pixel grid and the gradient
 //! orientation moments), so two or three Gauss-Newton steps reach the stopping step.
 
-use nalgebra::{Point2, SMatrix, SVector};
+use nalgebra::{Point2, SMatrix, SVector, Vector2};
 use tagtrail_image::GrayImage;
+
+use crate::bend::Bend;
 
 /// Unknowns: cx, cy, θ₁, θ₂, κ, A₀, Aₓ, A_y, B₀, Bₓ, B_y.
 const NP: usize = 11;
@@ -69,13 +71,16 @@ pub struct XFit {
 impl XFit {
     /// The fitted corner near `start` on a disc of radius `radius`, or `None` when the window
     /// holds no X-junction the model fits (flat, one edge, blur outside the validated range,
-    /// or a fit that does not settle); the caller then uses another method.
+    /// or a fit that does not settle); the caller then uses another method. With `bend` (the
+    /// lens's, from a camera estimate) the edges are fitted as the arcs the lens makes of
+    /// straight lines (`bend.rs`).
     pub fn fit(
         &mut self,
         img: &GrayImage,
         start: Point2<f64>,
         radius: f64,
         max_iterations: usize,
+        bend: Option<&Bend>,
     ) -> Option<Point2<f64>> {
         let r = radius;
         if !(r >= MIN_RADIUS && start.x.is_finite() && start.y.is_finite()) {
@@ -143,8 +148,12 @@ impl XFit {
             for x in x0..=x1 {
                 let u = x as f64 - centre.x;
                 if u * u + v * v <= reach2 {
-                    self.u.push(u as f32);
-                    self.v.push(v as f32);
+                    let w = match bend {
+                        Some(b) => b.straighten(Vector2::new(u, v)),
+                        None => Vector2::new(u, v),
+                    };
+                    self.u.push(w.x as f32);
+                    self.v.push(w.y as f32);
                     self.i.push(at(x, y) as f32);
                 }
             }
@@ -165,7 +174,8 @@ impl XFit {
             && (1.0 / SIGMA_MAX..=1.0 / SIGMA_MIN).contains(&p[4])
             && (p[2] - p[3]).sin().abs() > 0.3
             && p[8].abs() > 2.0;
-        ok.then(|| Point2::new(centre.x + p[0], centre.y + p[1]))
+        let w = Vector2::new(p[0], p[1]);
+        ok.then(|| centre + bend.map_or(w, |b| b.unstraighten(w)))
     }
 
     /// Starts A and B as constants, the least-squares `A₀ + B₀·E₁E₂` for the geometry of `p`
@@ -427,7 +437,7 @@ mod tests {
             let img = render(truth);
             let start = Point2::new(truth.x.round() + 0.8, truth.y.round() - 0.6);
             let fitted = XFit::default()
-                .fit(&img, start, 11.5, 8)
+                .fit(&img, start, 11.5, 8, None)
                 .expect("fit accepted");
             let mut grad = [start];
             refine_corners(
@@ -451,7 +461,7 @@ mod tests {
         let flat = GrayImage::filled(64, 64, 128);
         assert!(
             XFit::default()
-                .fit(&flat, Point2::new(32.0, 32.0), 11.5, 8)
+                .fit(&flat, Point2::new(32.0, 32.0), 11.5, 8, None)
                 .is_none()
         );
         let edge = GrayImage::from_vec(
@@ -464,14 +474,14 @@ mod tests {
         .unwrap();
         assert!(
             XFit::default()
-                .fit(&edge, Point2::new(32.0, 32.0), 11.5, 8)
+                .fit(&edge, Point2::new(32.0, 32.0), 11.5, 8, None)
                 .is_none()
         );
         // Too small a disc for the validated range.
         let img = render(Point2::new(31.37, 30.81));
         assert!(
             XFit::default()
-                .fit(&img, Point2::new(31.0, 31.0), 8.5, 8)
+                .fit(&img, Point2::new(31.0, 31.0), 8.5, 8, None)
                 .is_none()
         );
     }

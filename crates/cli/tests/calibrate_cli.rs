@@ -92,6 +92,22 @@ fn chessboard_photos_to_camera_file_and_report() {
             .any(|p| p["name"] == "fx" && p["sigma"].as_f64().unwrap() > 0.0)
     );
     assert!((r["rms"].as_f64().unwrap() - file.rms.unwrap()).abs() < 1e-12);
+    // The second pass started from a first camera that differs, but not by much.
+    let first_fx = r["first_pass"]["camera_matrix"][0][0].as_f64().unwrap();
+    assert!(
+        first_fx != file.camera.fx && (first_fx - file.camera.fx).abs() < 1.0,
+        "first pass fx {first_fx}, final {}",
+        file.camera.fx
+    );
+    // One pass only: no first-pass camera in the report.
+    let mut one = args.clone();
+    one.insert(2, "--no-refit");
+    let o = tagtrail(&one);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let r1: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert!(r1["first_pass"].is_null());
+    assert_eq!(r1["camera_matrix"][0][0].as_f64().unwrap(), first_fx);
 }
 
 #[test]

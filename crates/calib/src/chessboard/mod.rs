@@ -19,10 +19,11 @@ pub mod response;
 
 use nalgebra::{Point2, Point3};
 use serde::{Deserialize, Serialize};
+use tagtrail_geometry::CameraModel;
 use tagtrail_image::GrayImage;
 
 use crate::CalibError;
-use crate::subpix::{SubpixConfig, SubpixMethod, refine_corners};
+use crate::subpix::{SubpixConfig, SubpixMethod, refine_corners, refine_corners_through};
 
 /// Detector parameters.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -80,6 +81,45 @@ pub struct Chessboard {
     /// Half window used for the sub-pixel refinement, pixels.
     pub subpix_half_window: usize,
 }
+
+impl Chessboard {
+    /// The same board with every corner fitted again, from its current position, as the
+    /// crossing of the arcs that `lens` (a camera estimate) makes of the board's straight
+    /// edges: the second pass of a calibration (`bend.rs`). Only the X-junction fit models the
+    /// bend; a corner it refuses keeps its position. With the bend modelled a wider window no
+    /// longer pays for its curvature, so this pass uses [`REFIT_HALF_WINDOW`] (still capped at
+    /// `max_window_fraction` of the corner spacing).
+    pub fn refit_through(
+        &self,
+        img: &GrayImage,
+        config: &ChessboardConfig,
+        lens: &CameraModel,
+    ) -> Chessboard {
+        let half_window = match config.max_window_fraction {
+            Some(f) => REFIT_HALF_WINDOW
+                .max(config.subpix.half_window)
+                .min((f * self.min_spacing).floor() as usize)
+                .max(self.subpix_half_window),
+            None => self.subpix_half_window,
+        };
+        let sub = SubpixConfig {
+            half_window,
+            ..config.subpix
+        };
+        let mut corners = self.corners.clone();
+        refine_corners_through(img, &mut corners, &sub, lens);
+        Chessboard {
+            corners,
+            subpix_half_window: half_window,
+            ..self.clone()
+        }
+    }
+}
+
+/// Half window of the second pass, pixels. On the 20-view renders (seed 11, 16x16
+/// supersampled, noise 1 DN) the fitted corners lie 0.0053 / 0.0042 / 0.0035 px (mean) from
+/// the truth at half windows 11 / 14 / 17 with the bend modelled.
+pub const REFIT_HALF_WINDOW: usize = 17;
 
 /// The board's inner corners in its own frame, in the order of [`Chessboard::corners`]:
 /// `(c·square, r·square, 0)` with x along a row and y down the rows (OpenCV's object points).

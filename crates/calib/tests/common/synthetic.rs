@@ -141,6 +141,12 @@ pub fn render_view(t_world_camera: &Pose, k: u64) -> GrayImage {
     render_with(t_world_camera, d, Default::default(), k)
 }
 
+/// Supersamples per axis at edge pixels. At the renderer's default 6 the coverage of an edge
+/// pixel is off by up to 1/72 px in a pattern that repeats along the edge, and that is most of
+/// what separates a fitted corner from the truth: without noise, fitted corners of seed 11 lie
+/// 0.0066 px (mean) from it at 6, 0.0046 at 12 and 0.0045 at 16, where the rest is the fit's.
+const SAMPLES: usize = 16;
+
 /// Renders the board from `t_world_camera` with the given degradations and lighting.
 pub fn render_with(
     t_world_camera: &Pose,
@@ -153,7 +159,10 @@ pub fn render_with(
         t_world_camera: *t_world_camera,
         background: 0.4,
         planes: board_planes(&Pose::identity()),
-        antialias: Default::default(),
+        antialias: tagtrail_render::Antialias {
+            samples: SAMPLES,
+            adaptive: true,
+        },
         photometric,
         degradations,
         seed: 100 + k,

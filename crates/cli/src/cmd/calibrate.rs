@@ -17,6 +17,7 @@ use tagtrail_calib::{
     find_chessboard, interpolate_corners, layout_correspondences, select_views, sharpness,
 };
 use tagtrail_detect::{DetectConfig, Detector};
+use tagtrail_geometry::CameraModel;
 use tagtrail_image::GrayImage;
 use tagtrail_io::camera::{CameraExtras, write_camera};
 use tagtrail_markers::{Dictionary, Layout};
@@ -64,6 +65,10 @@ struct ChessArgs {
     /// Half window of the sub-pixel refinement, pixels.
     #[arg(long, default_value_t = 11)]
     subpix_window: usize,
+    /// One pass only: do not fit the corners again to the edges as the first camera's lens
+    /// bends them (the second pass removes a radial corner bias; see docs/calibration.md).
+    #[arg(long)]
+    no_refit: bool,
     #[command(flatten)]
     common: Common,
 }
@@ -175,8 +180,12 @@ pub fn run(args: Args) -> Result<i32> {
                 ..Default::default()
             };
             let object = chessboard_object_points(a.cols, a.rows, a.square);
-            let observe = |p: &Picture| -> Result<Option<Vec<Correspondence>>> {
+            let observe = |p: &Picture, lens: Option<&CameraModel>| {
                 let board = find_chessboard(&p.image, a.cols, a.rows, &config)?;
+                let board = match lens {
+                    Some(l) => board.map(|b| b.refit_through(&p.image, &config, l)),
+                    None => board,
+                };
                 Ok(board.map(|b| {
                     b.corners
                         .iter()
@@ -194,7 +203,13 @@ pub fn run(args: Args) -> Result<i32> {
                 "chessboard {}x{} inner corners, {} m",
                 a.cols, a.rows, a.square
             );
-            finish(&a.common, &target, observe)
+            // The OpenCV-window mode reproduces OpenCV's corners, so it keeps one pass.
+            finish(
+                &a.common,
+                &target,
+                observe,
+                !(a.opencv_window || a.no_refit),
+            )
         }
         Target::Charuco(a) => layout_target(a, Kind::Charuco),
         Target::Board(a) => layout_target(a, Kind::Markers("board")),
@@ -246,7 +261,7 @@ fn layout_target(a: LayoutArgs, kind: Kind) -> Result<i32> {
                     CharucoConfig::default()
                 }
             };
-            let observe = |p: &Picture| -> Result<Option<Vec<Correspondence>>> {
+            let observe = |p: &Picture, _: Option<&CameraModel>| {
                 let c = interpolate_corners(&p.image, &spec, &detect(&p.image), &cfg);
                 Ok((!c.is_empty()).then_some(c))
             };
@@ -254,17 +269,18 @@ fn layout_target(a: LayoutArgs, kind: Kind) -> Result<i32> {
                 "ChArUco {}x{} squares of {} m (layout `{}`)",
                 spec.squares_x, spec.squares_y, spec.square, a.layout
             );
-            finish(&a.common, &target, observe)
+            finish(&a.common, &target, observe, false)
         }
         Kind::Markers(what) => {
             if layout.placed_markers().is_empty() {
                 bail!("layout `{}` places no markers", a.layout);
             }
-            let observe = |p: &Picture| -> Result<Option<Vec<Correspondence>>> {
+            // Marker corners come from the detector, whose edge fits need no lens.
+            let observe = |p: &Picture, _: Option<&CameraModel>| {
                 let c = layout_correspondences(&layout, &detect(&p.image));
                 Ok((!c.is_empty()).then_some(c))
             };
-            finish(&a.common, &format!("{what} `{}`", a.layout), observe)
+            finish(&a.common, &format!("{what} `{}`", a.layout), observe, false)
         }
     }
 }
@@ -331,11 +347,15 @@ fn flags(c: &Common) -> ModelFlags {
     }
 }
 
-/// Observes every picture, chooses video frames, calibrates, prints and writes.
+/// Observes every picture, chooses video frames, calibrates, prints and writes. With `refit`,
+/// the chosen pictures are observed a second time through the first camera (`observe` given
+/// the lens: corners fitted to the lens-bent edges, `tagtrail_calib::bend`) and calibrated
+/// again; pictures are read again rather than kept, so memory stays that of one picture.
 fn finish(
     common: &Common,
     target: &str,
-    observe: impl Fn(&Picture) -> Result<Option<Vec<Correspondence>>>,
+    observe: impl Fn(&Picture, Option<&CameraModel>) -> Result<Option<Vec<Correspondence>>>,
+    refit: bool,
 ) -> Result<i32> {
     let mut views: Vec<View> = vec![];
     let mut sharp: Vec<f64> = vec![];
@@ -344,7 +364,8 @@ fn finish(
     let mut detect_ms: Vec<(String, f64)> = vec![];
     pictures(common, |p| {
         let t = std::time::Instant::now();
-        let found = observe(&p).with_context(|| format!("looking for the target in {}", p.name))?;
+        let found =
+            observe(&p, None).with_context(|| format!("looking for the target in {}", p.name))?;
         detect_ms.push((p.name.clone(), t.elapsed().as_secs_f64() * 1e3));
         match found {
             Some(points) => {
@@ -388,14 +409,33 @@ fn finish(
         );
         chosen.extend(sel.into_iter().map(|k| video[k]));
     }
-    let used: Vec<View> = chosen.iter().map(|&i| views[i].clone()).collect();
+    let mut used: Vec<View> = chosen.iter().map(|&i| views[i].clone()).collect();
     let mut config = CalibConfig {
         flags: flags(common),
         min_views: common.min_views,
         ..Default::default()
     };
     config.reject.enabled = !common.no_reject;
-    let cal = calibrate(used, &config).context("calibrating")?;
+    let mut cal = calibrate(used.clone(), &config).context("calibrating")?;
+    let mut first_pass = None;
+    if refit {
+        let first = cal.camera;
+        pictures(common, |p| {
+            if let Some(v) = used.iter_mut().find(|v| v.name == p.name)
+                && let Some(points) = observe(&p, Some(&first))
+                    .with_context(|| format!("refitting the corners of {}", p.name))?
+            {
+                v.points = points;
+            }
+            Ok(())
+        })?;
+        cal = calibrate(used, &config).context("calibrating with the refitted corners")?;
+        eprintln!(
+            "tagtrail: corners refitted through the first camera's lens: fx {:.3} -> {:.3}, RMS {:.4} px",
+            first.fx, cal.camera.fx, cal.rms
+        );
+        first_pass = Some(first);
+    }
     print_summary(&cal, target);
     let extras = CameraExtras {
         rms: Some(cal.rms),
@@ -411,7 +451,15 @@ fn finish(
     write_camera(&common.output, &cal.camera, &extras)?;
     eprintln!("tagtrail: wrote {}", common.output.display());
     if let Some(path) = &common.json {
-        let report = report_json(&cal, target, &without, video_candidates, &detect_ms);
+        let mut report = report_json(&cal, target, &without, video_candidates, &detect_ms);
+        // The second pass's starting camera, so a user can see what the refit changed.
+        report["first_pass"] = match &first_pass {
+            Some(k) => json!({
+                "camera_matrix": [[k.fx, 0.0, k.cx], [0.0, k.fy, k.cy], [0.0, 0.0, 1.0]],
+                "distortion_coefficients": k.distortion.coefficients(),
+            }),
+            None => Value::Null,
+        };
         let text = serde_json::to_string_pretty(&report)?;
         if path.as_os_str() == "-" {
             println!("{text}");
