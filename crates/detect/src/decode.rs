@@ -157,9 +157,33 @@ pub fn decode(
     let mut sizes: Vec<usize> = dicts.iter().map(|d| d.marker_size()).collect();
     sizes.sort_unstable();
     sizes.dedup();
+    decode_sizes(img, quad, dicts, &sizes, border_bits, cfg)
+}
+
+/// As [`decode`], reading only the dictionaries of marker size `n` (`Decoded::dictionary`
+/// still indexes `dicts`): a quad whose sides were snapped for an `n`-cell grid.
+pub fn decode_size(
+    img: &GrayImage,
+    quad: &[Point2<f64>; 4],
+    dicts: &[Dictionary],
+    n: usize,
+    border_bits: usize,
+    cfg: &DecodeConfig,
+) -> Result<Decoded, DecodeFailure> {
+    decode_sizes(img, quad, dicts, &[n], border_bits, cfg)
+}
+
+fn decode_sizes(
+    img: &GrayImage,
+    quad: &[Point2<f64>; 4],
+    dicts: &[Dictionary],
+    sizes: &[usize],
+    border_bits: usize,
+    cfg: &DecodeConfig,
+) -> Result<Decoded, DecodeFailure> {
     let mut failure = DecodeFailure::NoMatch;
     let mut best: Option<Decoded> = None;
-    for n in sizes {
+    for &n in sizes {
         let m = n + 2 * border_bits;
         let Some(cells) = sample_cells(img, quad, m) else {
             failure = DecodeFailure::Geometry;

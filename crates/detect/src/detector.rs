@@ -8,7 +8,7 @@ use tagtrail_markers::Dictionary;
 
 use crate::DetectError;
 use crate::config::DetectConfig;
-use crate::decode::{DecodeFailure, decode, order_corners};
+use crate::decode::{DecodeFailure, decode, decode_size, order_corners};
 use crate::quad::fit_quad;
 use crate::refine::{refine_corners, snap_quad};
 use crate::segment::{SegmentBuffers, components, trace_outer};
@@ -246,6 +246,13 @@ impl Detector {
                     {
                         continue; // found in an earlier pass
                     }
+                    // The other window's contour of a quad that did not read: reading it again
+                    // gives the same answer (the suite's detections are identical with and
+                    // without this check; a quarter of the rejected quads of clean 1080p
+                    // frames are such repeats).
+                    if report.rejected.iter().any(|r| same_quad(&r.corners, &quad)) {
+                        continue;
+                    }
                     // 4. Decode, 5. refine (and re-read on the refined corners).
                     self.decode_and_refine(img, &quad, wanted, report);
                 }
@@ -438,12 +445,18 @@ impl Detector {
             let Some(r) = snap_quad(img, quad, n + 2) else {
                 continue;
             };
-            if let Ok(d) = decode(img, &r, &self.dictionaries, 1, &self.config.decode) {
+            // Snapped for an n-cell grid, so read as one (other sizes have their own snap).
+            if let Ok(d) = decode_size(img, &r, &self.dictionaries, n, 1, &self.config.decode) {
                 return Some((d, r));
             }
         }
         None
     }
+}
+
+/// Every corner of `a` within a pixel of a corner of `b`.
+fn same_quad(a: &[Point2<f64>; 4], b: &[Point2<f64>; 4]) -> bool {
+    a.iter().all(|p| b.iter().any(|q| (p - q).norm() < 1.0))
 }
 
 fn centroid(q: &[Point2<f64>; 4]) -> Point2<f64> {

@@ -29,16 +29,19 @@ pub fn refine_corners(
     // A contour can cut a blurred corner by a few pixels on a small marker (2.6 px on a 20 px
     // DICT_7X7_50 marker in the demo); the re-read and the pattern check guard the rest.
     let max_shift = (1.5 * cell).max(3.0);
+    // Each side's fitted levels and blur, the start of its next fits.
+    let mut levels: [Option<Levels>; 4] = [None; 4];
     for round in 0..cfg.iterations.max(1) {
         let fits: [_; 4] =
-            std::array::from_fn(|i| fit_edge(img, &q, i, cells, cfg, round == 0, None));
+            std::array::from_fn(|i| fit_edge(img, &q, i, cells, cfg, round == 0, None, levels[i]));
         let mut lines = [(Point2::origin(), Vector2::zeros()); 4];
         // How far any fitted line lies from the centre of its band.
         let mut recentre: f64 = 0.0;
         for i in 0..4 {
             lines[i] = match fits[i] {
-                Some((p, d, off)) => {
+                Some((p, d, off, l)) => {
                     recentre = recentre.max(off);
+                    levels[i] = Some(l);
                     (p, d)
                 }
                 // A very oblique marker's short sides may be too short to fit (a few pixels, a
@@ -66,7 +69,7 @@ pub fn refine_corners(
             break;
         }
     }
-    if let Some(local) = corner_local(img, &q, cells, cfg) {
+    if let Some(local) = corner_local(img, &q, cells, cfg, &levels) {
         q = local;
     } else if let Some(joint) = crate::outline::fit_outline(img, &q, cells, cfg) {
         // Small markers: their sides' ends, left out above, hold the corners.
@@ -99,6 +102,7 @@ fn corner_local(
     q: &[Point2<f64>; 4],
     cells: usize,
     cfg: &RefineConfig,
+    levels: &[Option<Levels>; 4],
 ) -> Option<[Point2<f64>; 4]> {
     if (0..4).any(|i| (q[(i + 1) % 4] - q[i]).norm() < LOCAL_MIN_SIDE_PX) {
         return None;
@@ -106,7 +110,9 @@ fn corner_local(
     // halves[i] = (start half, end half) of side i → i+1.
     let mut halves = [[(Point2::origin(), Vector2::zeros()); 2]; 4];
     for (i, half) in halves.iter_mut().enumerate() {
-        let line = |span| fit_edge(img, q, i, cells, cfg, false, Some(span)).map(|f| (f.0, f.1));
+        let line = |span| {
+            fit_edge(img, q, i, cells, cfg, false, Some(span), levels[i]).map(|f| (f.0, f.1))
+        };
         half[0] = line((0.0, LOCAL_SPAN))?;
         half[1] = line((1.0 - LOCAL_SPAN, 1.0))?;
     }
@@ -216,9 +222,11 @@ pub(crate) fn side_band(
     Band { cell, r_in, r_out }
 }
 
-/// The edge line of side `i` of quad `q` (`q[i] → q[i+1]`) as (point, unit direction), and
-/// the largest distance (px) between it and the centre line of the band it was fitted in;
-/// with `span`, fitted on the part `t ∈ span` of the side only (clipped to the end margins).
+/// The edge line of side `i` of quad `q` (`q[i] → q[i+1]`) as (point, unit direction), the
+/// largest distance (px) between it and the centre line of the band it was fitted in, and the
+/// fitted levels; with `span`, fitted on the part `t ∈ span` of the side only (clipped to the
+/// end margins); with `start`, the fit starts from those levels (an earlier fit of the side).
+#[allow(clippy::too_many_arguments)]
 fn fit_edge(
     img: &GrayImage,
     q: &[Point2<f64>; 4],
@@ -227,7 +235,8 @@ fn fit_edge(
     cfg: &RefineConfig,
     coarse: bool,
     span: Option<(f64, f64)>,
-) -> Option<(Point2<f64>, Vector2<f64>, f64)> {
+    start: Option<Levels>,
+) -> Option<(Point2<f64>, Vector2<f64>, f64, Levels)> {
     let a = q[i];
     let Side { ab, len, d, n_out } = side_axes(a, q[(i + 1) % 4])?;
     let Band { cell, r_in, r_out } = side_band(q, i, d, len, cells, cfg);
@@ -253,7 +262,7 @@ fn fit_edge(
         s.0 = Point2::from(s.0 - mid);
     }
     let phi0 = n_out.y.atan2(n_out.x);
-    let (phi, rho) = fit_edge_model(&samples, phi0, r_in, r_out)?;
+    let (phi, rho, levels) = fit_edge_model(&samples, phi0, r_in, r_out, start)?;
     let n = Vector2::new(phi.cos(), phi.sin());
     let mut dir = Vector2::new(-n.y, n.x);
     if dir.dot(&d) < 0.0 {
@@ -261,7 +270,7 @@ fn fit_edge(
     }
     let half_len = 0.5 * len * (t_hi - t_lo);
     let off = rho.abs() + (phi - phi0).sin().abs() * half_len;
-    Some((mid + n * rho, dir, off))
+    Some((mid + n * rho, dir, off, levels))
 }
 
 /// Raw pixels `(centre, value)` of the band `t ∈ [t_lo, t_hi]`, `s ∈ [−r_in, r_out]` around the
@@ -451,16 +460,31 @@ fn exp_neg(x: f64) -> f64 {
     p * f64::from_bits(((k + 1023) as u64) << 52)
 }
 
-/// Levenberg-Marquardt on `I = B + C·R(n(φ)·p − ρ; σ)`; returns `(φ, ρ)`.
+/// An edge's fitted dark level `B`, contrast `C` and blur `σ`.
+#[derive(Debug, Clone, Copy)]
+struct Levels {
+    dark: f64,
+    contrast: f64,
+    sigma: f64,
+}
+
+/// Levenberg-Marquardt on `I = B + C·R(n(φ)·p − ρ; σ)`; returns `(φ, ρ)` and the levels.
+/// Without `start` the levels start from the samples' 10th and 90th percentiles and σ from
+/// 0.5 px; an earlier fit of the same side starts them closer (on the clean 1080p renders the
+/// later fits of a side then take about two evaluations fewer).
 fn fit_edge_model(
     samples: &[(Point2<f64>, f64)],
     phi0: f64,
     r_in: f64,
     r_out: f64,
-) -> Option<(f64, f64)> {
+    start: Option<Levels>,
+) -> Option<(f64, f64, Levels)> {
     let (lo, hi) = crate::lm::levels(samples)?;
     // x = [φ, ρ, B, C, σ]
-    let x = Vector5::new(phi0, 0.0, lo, hi - lo, 0.5);
+    let x = match start {
+        Some(l) => Vector5::new(phi0, 0.0, l.dark, l.contrast, l.sigma),
+        None => Vector5::new(phi0, 0.0, lo, hi - lo, 0.5),
+    };
     // One pass gives the cost and the normal equations at x. J's third entry is 1, and JᵀJ
     // is summed on its upper triangle only: this loop is most of the refinement's time.
     let eval = |x: &Vector5<f64>| -> (f64, Matrix5<f64>, Vector5<f64>) {
@@ -523,10 +547,17 @@ fn fit_edge_model(
     valid(&x, r_in, r_out)
 }
 
-fn valid(x: &Vector5<f64>, r_in: f64, r_out: f64) -> Option<(f64, f64)> {
+fn valid(x: &Vector5<f64>, r_in: f64, r_out: f64) -> Option<(f64, f64, Levels)> {
     // The edge must stay inside the band, with black inside and white outside.
-    (x.iter().all(|v| v.is_finite()) && x[1] >= -r_in && x[1] <= r_out && x[3] > 5.0)
-        .then_some((x[0], x[1]))
+    (x.iter().all(|v| v.is_finite()) && x[1] >= -r_in && x[1] <= r_out && x[3] > 5.0).then_some((
+        x[0],
+        x[1],
+        Levels {
+            dark: x[2],
+            contrast: x[3],
+            sigma: x[4],
+        },
+    ))
 }
 
 pub(crate) fn intersect(
