@@ -60,6 +60,8 @@ impl PatternCheck {
 const MIN_WRONG_PIXELS: usize = 4;
 /// Fraction of judged pixels allowed to be wrong.
 const MAX_WRONG_FRACTION: f64 = 0.002;
+/// Pixels of the quad's bounding box judged at most (about; see [`check_pattern`]).
+const PATTERN_PIXELS: f64 = 8000.0;
 
 /// Fraction of one side's quiet-zone pixels allowed to read as the border: a finger, a cable
 /// or the next marker's print may reach into the zone a little.
@@ -138,8 +140,13 @@ pub fn check_pattern(img: &GrayImage, quad: &[Point2<f64>; 4], m: usize) -> Opti
             .then(|| white[r as usize * m + c as usize])
     };
     let (mut judged, mut wrong) = (0usize, 0usize);
-    for y in y0..=y1 {
-        for x in x0..=x1 {
+    // A large marker is judged on every step-th pixel of every step-th row, still some
+    // PATTERN_PIXELS of them: the rule is a fraction, and a look-alike's 0.3% of them is
+    // still over the floor of MIN_WRONG_PIXELS.
+    let area = ((x1 - x0 + 1).max(0) * (y1 - y0 + 1).max(0)) as f64;
+    let step = ((area / PATTERN_PIXELS).sqrt() as usize).max(1);
+    for y in (y0..=y1).step_by(step) {
+        for x in (x0..=x1).step_by(step) {
             let (u, v, zw) = to_grid_at(&to_grid, x as f64, y as f64);
             if !(u > 0.0 && v > 0.0 && u < mf && v < mf) {
                 continue;
