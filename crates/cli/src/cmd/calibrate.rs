@@ -429,12 +429,21 @@ fn finish(
             }
             Ok(())
         })?;
-        cal = calibrate(used, &config).context("calibrating with the refitted corners")?;
-        eprintln!(
-            "tagtrail: corners refitted through the first camera's lens: fx {:.3} -> {:.3}, RMS {:.4} px",
-            first.fx, cal.camera.fx, cal.rms
-        );
-        first_pass = Some(first);
+        // The first calibration stands if the refitted corners do not calibrate (they are
+        // the same boards, so this would be a solver failure, not a lost board).
+        match calibrate(used, &config) {
+            Ok(second) => {
+                eprintln!(
+                    "tagtrail: corners refitted through the first camera's lens: fx {:.3} -> {:.3}, RMS {:.4} px",
+                    first.fx, second.camera.fx, second.rms
+                );
+                cal = second;
+                first_pass = Some(first);
+            }
+            Err(e) => eprintln!(
+                "tagtrail: warning: the refitted corners did not calibrate ({e}); keeping the first pass"
+            ),
+        }
     }
     print_summary(&cal, target);
     let extras = CameraExtras {
