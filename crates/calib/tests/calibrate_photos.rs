@@ -12,14 +12,10 @@
 
 mod common;
 
-use tagtrail_calib::{
-    CalibConfig, ChessboardConfig, Correspondence, ModelFlags, View, calibrate,
-    chessboard_object_points, find_chessboard,
-};
+use tagtrail_calib::{CalibConfig, ChessboardConfig, ModelFlags, View, calibrate, find_chessboard};
 
 fn views(config: &ChessboardConfig) -> Option<Vec<View>> {
     let dir = common::data_dir("opencv-chessboard-9x6")?;
-    let obj = chessboard_object_points(9, 6, 0.025);
     Some(
         common::files(&dir, "jpg")
             .iter()
@@ -30,17 +26,7 @@ fn views(config: &ChessboardConfig) -> Option<Vec<View>> {
                     name: p.file_name().unwrap().to_string_lossy().into_owned(),
                     width: img.width() as u32,
                     height: img.height() as u32,
-                    points: b
-                        .corners
-                        .iter()
-                        .zip(&obj)
-                        .enumerate()
-                        .map(|(id, (q, p))| Correspondence {
-                            id,
-                            object: *p,
-                            image: *q,
-                        })
-                        .collect(),
+                    points: b.correspondences(0.025),
                 }
             })
             .collect(),

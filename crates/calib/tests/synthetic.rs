@@ -9,10 +9,7 @@
 mod common;
 
 use common::synthetic::*;
-use tagtrail_calib::{
-    CalibConfig, Chessboard, ChessboardConfig, Correspondence, View, calibrate,
-    chessboard_object_points, find_chessboard,
-};
+use tagtrail_calib::{CalibConfig, Chessboard, ChessboardConfig, View, calibrate, find_chessboard};
 use tagtrail_geometry::Pose;
 use tagtrail_geometry::nalgebra::Vector2;
 use tagtrail_image::GrayImage;
@@ -27,23 +24,12 @@ fn twenty_rendered_views() {
         .and_then(|s| s.parse().ok())
         .unwrap_or(8);
     let poses = view_poses(20, seed);
-    let obj = chessboard_object_points(COLS, ROWS, SQUARE);
     let config = ChessboardConfig::default();
     let view = |k: usize, b: &Chessboard| View {
         name: format!("view{k:02}"),
         width: 1280,
         height: 960,
-        points: b
-            .corners
-            .iter()
-            .zip(&obj)
-            .enumerate()
-            .map(|(id, (q, p))| Correspondence {
-                id,
-                object: *p,
-                image: *q,
-            })
-            .collect(),
+        points: b.correspondences(SQUARE),
     };
     let mut find_ms = vec![];
     let found: Vec<(GrayImage, Chessboard)> = poses

@@ -23,6 +23,7 @@ use tagtrail_geometry::CameraModel;
 use tagtrail_image::GrayImage;
 
 use crate::CalibError;
+use crate::observation::Correspondence;
 use crate::subpix::{SubpixConfig, SubpixMethod, refine_corners, refine_corners_through};
 
 /// Detector parameters.
@@ -83,6 +84,21 @@ pub struct Chessboard {
 }
 
 impl Chessboard {
+    /// The corners paired with the board's object points for squares of `square` metres
+    /// ([`chessboard_object_points`]), point `id` = corner index.
+    pub fn correspondences(&self, square: f64) -> Vec<Correspondence> {
+        chessboard_object_points(self.cols, self.rows, square)
+            .into_iter()
+            .zip(&self.corners)
+            .enumerate()
+            .map(|(id, (object, image))| Correspondence {
+                id,
+                object,
+                image: *image,
+            })
+            .collect()
+    }
+
     /// The same board with every corner fitted again, from its current position, as the
     /// crossing of the arcs that `lens` (a camera estimate) makes of the board's straight
     /// edges: the second pass of a calibration (`bend.rs`). Only the X-junction fit models the

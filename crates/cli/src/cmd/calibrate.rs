@@ -13,8 +13,8 @@ use anyhow::{Context, Result, bail};
 use serde_json::{Value, json};
 use tagtrail_calib::{
     CalibConfig, Calibration, CharucoConfig, ChessboardConfig, Correspondence, LensModel,
-    MarkerObservation, ModelFlags, SelectConfig, View, calibrate, chessboard_object_points,
-    find_chessboard, interpolate_corners, layout_correspondences, select_views, sharpness,
+    MarkerObservation, ModelFlags, SelectConfig, View, calibrate, find_chessboard,
+    interpolate_corners, layout_correspondences, select_views, sharpness,
 };
 use tagtrail_detect::{DetectConfig, Detector};
 use tagtrail_geometry::CameraModel;
@@ -179,25 +179,13 @@ pub fn run(args: Args) -> Result<i32> {
                 },
                 ..Default::default()
             };
-            let object = chessboard_object_points(a.cols, a.rows, a.square);
             let observe = |p: &Picture, lens: Option<&CameraModel>| {
                 let board = find_chessboard(&p.image, a.cols, a.rows, &config)?;
                 let board = match lens {
                     Some(l) => board.map(|b| b.refit_through(&p.image, &config, l)),
                     None => board,
                 };
-                Ok(board.map(|b| {
-                    b.corners
-                        .iter()
-                        .zip(&object)
-                        .enumerate()
-                        .map(|(id, (q, o))| Correspondence {
-                            id,
-                            object: *o,
-                            image: *q,
-                        })
-                        .collect()
-                }))
+                Ok(board.map(|b| b.correspondences(a.square)))
             };
             let target = format!(
                 "chessboard {}x{} inner corners, {} m",
