@@ -23,6 +23,29 @@ pub(crate) fn grid_square(m: usize) -> [Point2<f64>; 4] {
     ]
 }
 
+/// The grid coordinates `(u, v)` of every sample of an `m×m` grid, row-major by cell and
+/// within it.
+fn grid_points(m: usize) -> (Vec<f64>, Vec<f64>) {
+    let mut pts = (Vec::new(), Vec::new());
+    for r in 0..m {
+        for c in 0..m {
+            for sy in 0..SAMPLES {
+                for sx in 0..SAMPLES {
+                    pts.0
+                        .push(c as f64 + 0.25 + 0.5 * (sx as f64 + 0.5) / SAMPLES as f64);
+                    pts.1
+                        .push(r as f64 + 0.25 + 0.5 * (sy as f64 + 0.5) / SAMPLES as f64);
+                }
+            }
+        }
+    }
+    pts
+}
+
+/// [`grid_points`] of the grid sizes of every predefined dictionary and more, made once.
+static GRIDS: [std::sync::OnceLock<(Vec<f64>, Vec<f64>)>; 17] =
+    [const { std::sync::OnceLock::new() }; 17];
+
 /// The cell means of a quad read as an `m×m` grid (`m` = bits + 2·border), row-major from the
 /// quad's first corner, which is the grid's top-left.
 pub fn sample_cells(img: &GrayImage, quad: &[Point2<f64>; 4], m: usize) -> Option<Vec<f64>> {
@@ -40,8 +63,10 @@ pub fn sample_cells(img: &GrayImage, quad: &[Point2<f64>; 4], m: usize) -> Optio
         if zw.abs() < 1e-12 {
             return None;
         }
-        let x = ((h[(0, 0)] * u + h[(0, 1)] * v + h[(0, 2)]) / zw).clamp(0.0, xmax);
-        let y = ((h[(1, 0)] * u + h[(1, 1)] * v + h[(1, 2)]) / zw).clamp(0.0, ymax);
+        // One division per sample.
+        let iw = 1.0 / zw;
+        let x = ((h[(0, 0)] * u + h[(0, 1)] * v + h[(0, 2)]) * iw).clamp(0.0, xmax);
+        let y = ((h[(1, 0)] * u + h[(1, 1)] * v + h[(1, 2)]) * iw).clamp(0.0, ymax);
         if !(x.is_finite() && y.is_finite()) {
             return None;
         }
@@ -56,21 +81,98 @@ pub fn sample_cells(img: &GrayImage, quad: &[Point2<f64>; 4], m: usize) -> Optio
         );
         Some((a + (b - a) * fx) * (1.0 - fy) + (c + (d - c) * fx) * fy)
     };
-    let mut out = Vec::with_capacity(m * m);
-    for r in 0..m {
-        for c in 0..m {
-            let mut acc = 0.0;
-            for sy in 0..SAMPLES {
-                for sx in 0..SAMPLES {
-                    let u = c as f64 + 0.25 + 0.5 * (sx as f64 + 0.5) / SAMPLES as f64;
-                    let v = r as f64 + 0.25 + 0.5 * (sy as f64 + 0.5) / SAMPLES as f64;
-                    acc += sample(u, v)?;
-                }
-            }
-            out.push(acc / (SAMPLES * SAMPLES) as f64);
+    // Every sample, row-major by cell and within it; a cell's mean is the sum in that order.
+    let per_cell = SAMPLES * SAMPLES;
+    let mut values = vec![0.0; m * m * per_cell];
+    let grid;
+    let (us, vs) = match GRIDS.get(m) {
+        Some(g) => g.get_or_init(|| grid_points(m)),
+        None => {
+            grid = grid_points(m);
+            &grid
         }
+    };
+    let mut done = 0;
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2")
+        && let Some(px) = crate::bilinear::avx2::Pixels::new(img)
+    {
+        // SAFETY: AVX2 checked above.
+        done = unsafe { avx2::samples(&px, &h, us, vs, &mut values) };
     }
-    Some(out)
+    for k in done..values.len() {
+        values[k] = sample(us[k], vs[k])?;
+    }
+    Some(
+        values
+            .chunks_exact(per_cell)
+            .map(|c| c.iter().fold(0.0, |acc, v| acc + v) / per_cell as f64)
+            .collect(),
+    )
+}
+
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use std::arch::x86_64::*;
+
+    use nalgebra::Matrix3;
+
+    use crate::bilinear::avx2::Pixels;
+
+    /// The samples of [`super::sample_cells`] at grid points `(us, vs)` through the grid →
+    /// image homography `h`, four at a time in the scalar code's arithmetic, while every point
+    /// of a block can be gathered; returns how many it filled.
+    #[target_feature(enable = "avx2")]
+    pub(super) fn samples(
+        px: &Pixels,
+        h: &Matrix3<f64>,
+        us: &[f64],
+        vs: &[f64],
+        out: &mut [f64],
+    ) -> usize {
+        let set = _mm256_set1_pd;
+        let e = |r: usize, c: usize| set(h[(r, c)]);
+        let (h00, h01, h02) = (e(0, 0), e(0, 1), e(0, 2));
+        let (h10, h11, h12) = (e(1, 0), e(1, 1), e(1, 2));
+        let (h20, h21, h22) = (e(2, 0), e(2, 1), e(2, 2));
+        let one = set(1.0);
+        let lin = |a, b, c, u, v| {
+            _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(a, u), _mm256_mul_pd(b, v)), c)
+        };
+        let n = out.len() / 4 * 4;
+        for k in (0..n).step_by(4) {
+            // SAFETY: k + 4 ≤ n ≤ the slices' lengths.
+            let (u, v) = unsafe {
+                (
+                    _mm256_loadu_pd(us[k..k + 4].as_ptr()),
+                    _mm256_loadu_pd(vs[k..k + 4].as_ptr()),
+                )
+            };
+            let zw = lin(h20, h21, h22, u, v);
+            let far = _mm256_cmp_pd::<_CMP_GE_OQ>(_mm256_andnot_pd(set(-0.0), zw), set(1e-12));
+            if _mm256_movemask_pd(far) != 0b1111 {
+                return k;
+            }
+            let iw = _mm256_div_pd(one, zw);
+            let x = _mm256_mul_pd(lin(h00, h01, h02, u, v), iw);
+            let y = _mm256_mul_pd(lin(h10, h11, h12, u, v), iw);
+            if !px.holds(x, y) {
+                return k;
+            }
+            // SAFETY: `holds` just checked.
+            let [a, b, c, d, fx, fy] = unsafe { px.cell(x, y) };
+            // (a + (b − a)·fx)·(1 − fy) + (c + (d − c)·fx)·fy, as the scalar sampler.
+            let upper = _mm256_add_pd(a, _mm256_mul_pd(_mm256_sub_pd(b, a), fx));
+            let lower = _mm256_add_pd(c, _mm256_mul_pd(_mm256_sub_pd(d, c), fx));
+            let val = _mm256_add_pd(
+                _mm256_mul_pd(upper, _mm256_sub_pd(one, fy)),
+                _mm256_mul_pd(lower, fy),
+            );
+            // SAFETY: as the loads.
+            unsafe { _mm256_storeu_pd(out[k..k + 4].as_mut_ptr(), val) };
+        }
+        n
+    }
 }
 
 /// Otsu's threshold over a small set of values.

@@ -7,12 +7,16 @@
 //! in OpenCV's convention (integer = pixel centre), ordered TL, TR, BR, BL in the marker's frame.
 #![deny(missing_docs)]
 
+/// Pixels around sub-pixel positions, four at a time.
+mod bilinear;
 /// Detector parameters, one struct per stage, and the named presets.
 pub mod config;
 /// Sampling of the cell grid and identification against dictionaries.
 pub mod decode;
 /// The pipeline.
 pub mod detector;
+/// The straight-edge model and its fit.
+mod edge_model;
 /// Errors.
 pub mod error;
 /// The Levenberg-Marquardt loop of the fits.
@@ -21,6 +25,8 @@ mod lm;
 mod outline;
 /// Annotated pictures of detections.
 pub mod overlay;
+/// A side's mean profile across its edge.
+mod profile;
 /// Polygon approximation of contours and quad filters.
 pub mod quad;
 /// Sub-pixel corners from straight-edge fits.

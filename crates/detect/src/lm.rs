@@ -5,7 +5,11 @@ use nalgebra::{SMatrix, SVector};
 /// The 10th and 90th percentiles of the samples' values, the fits' start for the dark level
 /// and the light one. `None` when they are under 10 grey levels apart: no edge to fit.
 pub(crate) fn levels<P>(samples: &[(P, f64)]) -> Option<(f64, f64)> {
-    let mut vals: Vec<f64> = samples.iter().map(|s| s.1).collect();
+    levels_of(samples.iter().map(|s| s.1).collect())
+}
+
+/// [`levels`] of bare values.
+pub(crate) fn levels_of(mut vals: Vec<f64>) -> Option<(f64, f64)> {
     let n = vals.len();
     if n == 0 {
         return None;
@@ -20,7 +24,7 @@ pub(crate) fn levels<P>(samples: &[(P, f64)]) -> Option<(f64, f64)> {
 /// was small enough to stop after. At most `max_tries` steps are tried.
 pub(crate) fn minimise<const N: usize>(
     mut x: SVector<f64, N>,
-    eval: impl Fn(&SVector<f64, N>) -> (f64, SMatrix<f64, N, N>, SVector<f64, N>),
+    mut eval: impl FnMut(&SVector<f64, N>) -> (f64, SMatrix<f64, N, N>, SVector<f64, N>),
     bound: impl Fn(&mut SVector<f64, N>),
     settled: impl Fn(&SVector<f64, N>) -> bool,
     max_tries: usize,

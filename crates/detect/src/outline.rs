@@ -14,7 +14,8 @@ use nalgebra::{Point2, SMatrix, SVector, Vector2};
 use tagtrail_image::GrayImage;
 
 use crate::config::RefineConfig;
-use crate::refine::{intersect, ramp, side_band};
+use crate::edge_model::ramp;
+use crate::refine::{intersect, side_band};
 
 /// Unknowns: `(φ_i, ρ_i, σ_i)` for the four sides, then the levels `B`, `C`.
 const N: usize = 14;

@@ -8,10 +8,11 @@
 //! edges, and the levels come from the same fit rather than from samples that the marker's
 //! inner cells or a neighbour may brighten. Adjacent sides intersect at the corners.
 
-use nalgebra::{Matrix5, Point2, Vector2, Vector5};
+use nalgebra::{Point2, Vector2};
 use tagtrail_image::GrayImage;
 
 use crate::config::RefineConfig;
+use crate::edge_model::{EdgeSamples, Levels, fit_edge_model};
 
 /// Refines a clockwise (on screen) quad of a marker with `cells` cells per side. `None` when
 /// an edge cannot be measured or a corner would move implausibly far.
@@ -252,17 +253,16 @@ fn fit_edge(
     // Pixels of the band, walked line by line across the edge (rows for a mostly horizontal
     // edge, columns for a vertical one) so that the cost follows the band, not its bounding box.
     let (t_lo, t_hi) = span.map_or((t0, 1.0 - t0), |(lo, hi)| (lo.max(t0), hi.min(1.0 - t0)));
-    let mut samples = band_pixels(img, a, ab, n_out, (t_lo, t_hi), r_in, r_out);
+    let mut samples = EdgeSamples::default();
+    band_pixels(img, a, ab, n_out, (t_lo, t_hi), r_in, r_out, &mut samples);
     if samples.len() < 8 {
         return None;
     }
     // Coordinates relative to the band's midpoint keep φ and ρ decoupled.
     let mid = a + ab * (0.5 * (t_lo + t_hi));
-    for s in &mut samples {
-        s.0 = Point2::from(s.0 - mid);
-    }
+    samples.recentre(mid);
     let phi0 = n_out.y.atan2(n_out.x);
-    let (phi, rho, levels) = fit_edge_model(&samples, phi0, r_in, r_out, start)?;
+    let (phi, rho, levels) = fit_edge_model(&mut samples, phi0, r_in, r_out, start)?;
     let n = Vector2::new(phi.cos(), phi.sin());
     let mut dir = Vector2::new(-n.y, n.x);
     if dir.dot(&d) < 0.0 {
@@ -274,7 +274,9 @@ fn fit_edge(
 }
 
 /// Raw pixels `(centre, value)` of the band `t ∈ [t_lo, t_hi]`, `s ∈ [−r_in, r_out]` around the
-/// side `a + t·ab`, at most about `MAX_EDGE_SAMPLES` of them (lines are skipped evenly).
+/// side `a + t·ab`, at most about `MAX_EDGE_SAMPLES` of them (lines are skipped evenly),
+/// into `out`.
+#[allow(clippy::too_many_arguments)]
 fn band_pixels(
     img: &GrayImage,
     a: Point2<f64>,
@@ -283,7 +285,8 @@ fn band_pixels(
     (t_lo, t_hi): (f64, f64),
     r_in: f64,
     r_out: f64,
-) -> Vec<(Point2<f64>, f64)> {
+    out: &mut EdgeSamples,
+) {
     let len = ab.norm();
     let d = ab / len;
     let horizontal = d.x.abs() >= d.y.abs();
@@ -301,7 +304,7 @@ fn band_pixels(
     // On a line the band is (r_in + r_out) / |n_v| pixels tall.
     let per_line = ((r_in + r_out) / nv.abs().max(0.3)).ceil() as usize + 2;
     let stride = (lines * per_line / MAX_EDGE_SAMPLES).max(1);
-    let mut out = Vec::with_capacity((lines / stride + 1) * per_line);
+    out.clear();
     let lo_u = u_start.ceil().max(0.0) as usize;
     let hi_u = (u_end.floor().max(-1.0) as isize).min(w_u as isize - 1);
     let mut u = lo_u as isize;
@@ -322,12 +325,11 @@ fn band_pixels(
             let t = rel.dot(&d) / len;
             let sd = rel.dot(&n_out);
             if t >= t_lo && t <= t_hi && sd >= -r_in && sd <= r_out {
-                out.push((p, img.get(x, y) as f64));
+                out.push(p, img.get(x, y) as f64);
             }
         }
         u += stride as isize;
     }
-    out
 }
 
 /// Offset along `n_out` (px) of the steepest dark-to-light rise of the side's profile averaged
@@ -346,19 +348,7 @@ fn coarse_edge_offset(
     let lo = -(0.5 * cell).min(3.0) - 1.0;
     let hi = cell.min(4.0) + 1.0;
     let n = ((hi - lo) / STEP) as usize + 1;
-    let profile: Vec<f64> = (0..n)
-        .map(|i| {
-            let s = lo + i as f64 * STEP;
-            (0..ALONG)
-                .map(|j| {
-                    let t = t0 + (1.0 - 2.0 * t0) * (j as f64 + 0.5) / ALONG as f64;
-                    let p = a + ab * t + n_out * s;
-                    img.sample_bilinear(p.x, p.y)
-                })
-                .sum::<f64>()
-                / ALONG as f64
-        })
-        .collect();
+    let profile = crate::profile::side_profile(img, a, ab, n_out, (lo, STEP, n), t0, ALONG);
     // Central difference over ±0.5 px.
     let k = 2;
     let grad: Vec<f64> = (k..n - k)
@@ -385,181 +375,6 @@ fn coarse_edge_offset(
     lo + (imax + k) as f64 * STEP + frac * STEP
 }
 
-/// The profile of a straight edge seen by square pixels: a unit step blurred by a Gaussian
-/// of `sigma` and averaged over a pixel, `R(s) = ∫ Φ((s+u)/σ) du` for `u ∈ [−½, ½]`, which is
-/// `σ·(G(a) − G(b))` with `a = (s+½)/σ`, `b = (s−½)/σ` and `G(z) = z·Φ(z) + φ(z)`. Returns
-/// `(R, ∂R/∂s, ∂R/∂σ)`; the last two are `Φ(a) − Φ(b)` and `φ(a) − φ(b)`. Unlike a logistic,
-/// this fits an axis-aligned sharp edge (one intermediate pixel per row) without bias.
-/// `inv_sigma` is `1/σ` (one division per fit evaluation rather than two per sample).
-#[inline]
-pub(crate) fn ramp(s: f64, sigma: f64, inv_sigma: f64) -> (f64, f64, f64) {
-    let a = (s + 0.5) * inv_sigma;
-    let b = (s - 0.5) * inv_sigma;
-    let (ca, pa) = norm_cdf_pdf(a);
-    let (cb, pb) = norm_cdf_pdf(b);
-    let g = |z: f64, c: f64, p: f64| z * c + p;
-    (sigma * (g(a, ca, pa) - g(b, cb, pb)), ca - cb, pa - pb)
-}
-
-/// Standard normal CDF and PDF from one exponential: Abramowitz & Stegun 7.1.26 for erf
-/// (absolute error below 1.5e-7) shares `exp(−z²/2)` with the density.
-#[inline]
-fn norm_cdf_pdf(z: f64) -> (f64, f64) {
-    const P: f64 = 0.327_591_1;
-    const A: [f64; 5] = [
-        0.254_829_592,
-        -0.284_496_736,
-        1.421_413_741,
-        -1.453_152_027,
-        1.061_405_429,
-    ];
-    let x = z.abs() * std::f64::consts::FRAC_1_SQRT_2;
-    let e = exp_neg(-0.5 * z * z);
-    let t = 1.0 / (1.0 + P * x);
-    let poly = t * (A[0] + t * (A[1] + t * (A[2] + t * (A[3] + t * A[4]))));
-    let half_erfc = 0.5 * poly * e;
-    let cdf = if z >= 0.0 { 1.0 - half_erfc } else { half_erfc };
-    (cdf, 0.398_942_280_401_432_7 * e)
-}
-
-/// `exp(x)` for `x ≤ 0`, to a relative 3e-13 (the erf above is good to 1.5e-7): inlined
-/// range reduction and a degree-10 Taylor polynomial. The edge and outline fits take two
-/// exponentials per pixel and evaluation, and libm's call was a third of their time.
-#[inline(always)]
-fn exp_neg(x: f64) -> f64 {
-    const LN2_HI: f64 = 0.693_147_180_369_123_8;
-    const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
-    if x < -708.0 {
-        return 0.0;
-    }
-    let x = x.min(0.0);
-    // k = x / ln 2 rounded (truncation of a value ≤ 0.5 rounds it; no rounding instruction
-    // on baseline x86-64), so |r| ≤ ln 2 / 2.
-    let k = (x * std::f64::consts::LOG2_E - 0.5) as i64;
-    let kf = k as f64;
-    let r = (x - kf * LN2_HI) - kf * LN2_LO;
-    // 1/n! for n = 0..=10.
-    const C: [f64; 11] = [
-        1.0,
-        1.0,
-        0.5,
-        0.166_666_666_666_666_66,
-        0.041_666_666_666_666_664,
-        0.008_333_333_333_333_333,
-        0.001_388_888_888_888_889,
-        0.000_198_412_698_412_698_4,
-        2.480_158_730_158_73e-5,
-        2.755_731_922_398_589_3e-6,
-        2.755_731_922_398_589e-7,
-    ];
-    let mut p = C[10];
-    for c in C[..10].iter().rev() {
-        p = p * r + c;
-    }
-    // 2^k from the exponent bits (k ≥ −1022 here).
-    p * f64::from_bits(((k + 1023) as u64) << 52)
-}
-
-/// An edge's fitted dark level `B`, contrast `C` and blur `σ`.
-#[derive(Debug, Clone, Copy)]
-struct Levels {
-    dark: f64,
-    contrast: f64,
-    sigma: f64,
-}
-
-/// Levenberg-Marquardt on `I = B + C·R(n(φ)·p − ρ; σ)`; returns `(φ, ρ)` and the levels.
-/// Without `start` the levels start from the samples' 10th and 90th percentiles and σ from
-/// 0.5 px; an earlier fit of the same side starts them closer (on the clean 1080p renders the
-/// later fits of a side then take about two evaluations fewer).
-fn fit_edge_model(
-    samples: &[(Point2<f64>, f64)],
-    phi0: f64,
-    r_in: f64,
-    r_out: f64,
-    start: Option<Levels>,
-) -> Option<(f64, f64, Levels)> {
-    let (lo, hi) = crate::lm::levels(samples)?;
-    // x = [φ, ρ, B, C, σ]
-    let x = match start {
-        Some(l) => Vector5::new(phi0, 0.0, l.dark, l.contrast, l.sigma),
-        None => Vector5::new(phi0, 0.0, lo, hi - lo, 0.5),
-    };
-    // One pass gives the cost and the normal equations at x. J's third entry is 1, and JᵀJ
-    // is summed on its upper triangle only: this loop is most of the refinement's time.
-    let eval = |x: &Vector5<f64>| -> (f64, Matrix5<f64>, Vector5<f64>) {
-        let (sin, cos) = x[0].sin_cos();
-        let inv_sigma = 1.0 / x[4];
-        let mut u = [0.0f64; 15];
-        let mut jtr = Vector5::<f64>::zeros();
-        let mut cost = 0.0;
-        for (p, v) in samples {
-            let (px, py) = (p.x, p.y);
-            let sd = cos * px + sin * py - x[1];
-            let (r, dr_ds, dr_dsigma) = ramp(sd, x[4], inv_sigma);
-            let res = x[2] + x[3] * r - v;
-            let g = x[3] * dr_ds;
-            let j = [g * (cos * py - sin * px), -g, 1.0, r, x[3] * dr_dsigma];
-            u[0] += j[0] * j[0];
-            u[1] += j[0] * j[1];
-            u[2] += j[0];
-            u[3] += j[0] * j[3];
-            u[4] += j[0] * j[4];
-            u[5] += j[1] * j[1];
-            u[6] += j[1];
-            u[7] += j[1] * j[3];
-            u[8] += j[1] * j[4];
-            u[9] += 1.0;
-            u[10] += j[3];
-            u[11] += j[3] * j[4];
-            u[12] += j[3] * j[3];
-            u[13] += j[4] * j[4];
-            u[14] += j[4];
-            for k in 0..5 {
-                jtr[k] += j[k] * res;
-            }
-            cost += res * res;
-        }
-        #[rustfmt::skip]
-        let jtj = Matrix5::new(
-            u[0], u[1], u[2], u[3], u[4],
-            u[1], u[5], u[6], u[7], u[8],
-            u[2], u[6], u[9], u[10], u[14],
-            u[3], u[7], u[10], u[12], u[11],
-            u[4], u[8], u[14], u[11], u[13],
-        );
-        (cost, jtj, jtr)
-    };
-    let x = crate::lm::minimise(
-        x,
-        eval,
-        |xn| {
-            // σ → 0 is the bare pixel ramp; the lower bound only keeps the model smooth.
-            xn[4] = xn[4].clamp(0.02, r_out.max(0.5));
-            xn[3] = xn[3].clamp(1.0, 2.0 * (hi - lo) + 20.0);
-        },
-        // Near the minimum each step squares the error: once a step moves the line by under
-        // 0.005 px (and turns it by under 5e-5 rad, 0.001 px at 20 px from the middle), what
-        // is left is far below that.
-        |step| step[1].abs() < 5e-3 && step[0].abs() < 5e-5,
-        12,
-    );
-    valid(&x, r_in, r_out)
-}
-
-fn valid(x: &Vector5<f64>, r_in: f64, r_out: f64) -> Option<(f64, f64, Levels)> {
-    // The edge must stay inside the band, with black inside and white outside.
-    (x.iter().all(|v| v.is_finite()) && x[1] >= -r_in && x[1] <= r_out && x[3] > 5.0).then_some((
-        x[0],
-        x[1],
-        Levels {
-            dark: x[2],
-            contrast: x[3],
-            sigma: x[4],
-        },
-    ))
-}
-
 pub(crate) fn intersect(
     (p, u): (Point2<f64>, Vector2<f64>),
     (q, v): (Point2<f64>, Vector2<f64>),
@@ -575,19 +390,6 @@ pub(crate) fn intersect(
 
 #[cfg(test)]
 mod tests {
-
-    #[test]
-    fn exp_neg_matches_the_library() {
-        let mut worst: f64 = 0.0;
-        for i in 0..=200_000 {
-            let x = -(i as f64) * 7.0e-4 - if i % 7 == 0 { 1e-9 } else { 0.0 };
-            let want = x.exp();
-            worst = worst.max(((super::exp_neg(x) - want) / want).abs());
-        }
-        assert!(worst < 1e-12, "relative error {worst:e}");
-        assert_eq!(super::exp_neg(0.0), 1.0);
-        assert_eq!(super::exp_neg(-800.0), 0.0);
-    }
 
     use super::*;
 

@@ -74,25 +74,82 @@ const EDGE_GUARD_PX: f64 = 1.5;
 const EDGE_GUARD_CELLS: f64 = 0.18;
 
 /// Image pixel `(x, y)` in grid coordinates through the image → grid homography `h`:
-/// `(u, v, w)` with `w` the projective denominator.
+/// `(u, v, 1/w)` with `w` the projective denominator (one division per pixel).
 #[inline(always)]
 fn to_grid_at(h: &Matrix3<f64>, x: f64, y: f64) -> (f64, f64, f64) {
-    let zw = h[(2, 0)] * x + h[(2, 1)] * y + h[(2, 2)];
-    let u = (h[(0, 0)] * x + h[(0, 1)] * y + h[(0, 2)]) / zw;
-    let v = (h[(1, 0)] * x + h[(1, 1)] * y + h[(1, 2)]) / zw;
-    (u, v, zw)
+    let iw = 1.0 / (h[(2, 0)] * x + h[(2, 1)] * y + h[(2, 2)]);
+    let u = (h[(0, 0)] * x + h[(0, 1)] * y + h[(0, 2)]) * iw;
+    let v = (h[(1, 0)] * x + h[(1, 1)] * y + h[(1, 2)]) * iw;
+    (u, v, iw)
 }
 
 /// The edge guard along grid axis `axis` (0: u, 1: v) at a pixel whose coordinate on that
-/// axis is `g` and denominator `zw`, in grid units and squared (no square root per pixel),
-/// from the local scale: an oblique marker's cells are longer one way, and a guard sized by
-/// its short side would leave a misplaced hole of the long way unjudged.
+/// axis is `g` and inverse denominator `iw`, in grid units and squared (no square root per
+/// pixel), from the local scale: an oblique marker's cells are longer one way, and a guard
+/// sized by its short side would leave a misplaced hole of the long way unjudged.
 #[inline(always)]
-fn guard2(h: &Matrix3<f64>, axis: usize, g: f64, zw: f64) -> f64 {
+fn guard2(h: &Matrix3<f64>, axis: usize, g: f64, iw: f64) -> f64 {
     const PX2: f64 = EDGE_GUARD_PX * EDGE_GUARD_PX;
     const CELLS2: f64 = EDGE_GUARD_CELLS * EDGE_GUARD_CELLS;
     let (gx, gy) = (h[(axis, 0)] - g * h[(2, 0)], h[(axis, 1)] - g * h[(2, 1)]);
-    (PX2 * ((gx * gx + gy * gy) / (zw * zw))).max(CELLS2)
+    (PX2 * ((gx * gx + gy * gy) * (iw * iw))).max(CELLS2)
+}
+
+/// `h` scaled so that its denominator is positive at image point `p` (a homography is defined
+/// up to scale; inside a quad the denominator has one sign).
+fn positive_at(h: Matrix3<f64>, p: Point2<f64>) -> Matrix3<f64> {
+    if h[(2, 0)] * p.x + h[(2, 1)] * p.y + h[(2, 2)] < 0.0 {
+        -h
+    } else {
+        h
+    }
+}
+
+/// The lattice columns `x0 + k·step ≤ x1` of row `y` that may lie inside the grid box
+/// `u ∈ [u_lo, u_hi]`, `v ∈ [v_lo, v_hi]` of the image → grid homography `h` (denominator
+/// positive there): each bound times the denominator is linear in x, so the row's span comes
+/// from five half-lines, widened by a pixel since the per-pixel test stays the judge. Most of
+/// a tilted marker's bounding box is outside it.
+fn row_columns(
+    h: &Matrix3<f64>,
+    y: f64,
+    (u_lo, u_hi): (f64, f64),
+    (v_lo, v_hi): (f64, f64),
+    (x0, x1, step): (i64, i64, i64),
+) -> impl Iterator<Item = i64> {
+    let (zx, z0) = (h[(2, 0)], h[(2, 1)] * y + h[(2, 2)]);
+    let (ux, u0) = (h[(0, 0)], h[(0, 1)] * y + h[(0, 2)]);
+    let (vx, v0) = (h[(1, 0)], h[(1, 1)] * y + h[(1, 2)]);
+    let (mut lo, mut hi) = (x0 as f64, x1 as f64);
+    // a·x + b ≥ 0 for each bound.
+    for (a, b) in [
+        (zx, z0),
+        (ux - u_lo * zx, u0 - u_lo * z0),
+        (u_hi * zx - ux, u_hi * z0 - u0),
+        (vx - v_lo * zx, v0 - v_lo * z0),
+        (v_hi * zx - vx, v_hi * z0 - v0),
+    ] {
+        if a > 0.0 {
+            lo = lo.max(-b / a - 1.0);
+        } else if a < 0.0 {
+            hi = hi.min(-b / a + 1.0);
+        } else if b < 0.0 {
+            hi = lo - 1.0;
+        }
+    }
+    // A NaN bound leaves the whole row (the per-pixel test then decides).
+    let first = if lo > x0 as f64 {
+        let k = ((lo - x0 as f64) / step as f64).ceil() as i64;
+        x0 + k * step
+    } else {
+        x0
+    };
+    let last = if hi < x1 as f64 {
+        hi.floor() as i64
+    } else {
+        x1
+    };
+    (first..=last).step_by(step as usize)
 }
 
 /// The pixel box `(x0, x1, y0, y1)` (inclusive) around `points`, clipped to a `w × h` image.
@@ -123,7 +180,13 @@ pub fn check_pattern(img: &GrayImage, quad: &[Point2<f64>; 4], m: usize) -> Opti
     let mf = m as f64;
     let square = grid_square(m);
     // Image → grid coordinates.
-    let to_grid = Homography::from_4_points(quad, &square).ok()?.0;
+    let centre = Point2::from(
+        quad.iter()
+            .map(|p| p.coords)
+            .sum::<nalgebra::Vector2<f64>>()
+            / 4.0,
+    );
+    let to_grid = positive_at(Homography::from_4_points(quad, &square).ok()?.0, centre);
     let side = (0..4)
         .map(|i| (quad[(i + 1) % 4] - quad[i]).norm())
         .fold(f64::MAX, f64::min);
@@ -146,8 +209,9 @@ pub fn check_pattern(img: &GrayImage, quad: &[Point2<f64>; 4], m: usize) -> Opti
     let area = ((x1 - x0 + 1).max(0) * (y1 - y0 + 1).max(0)) as f64;
     let step = ((area / PATTERN_PIXELS).sqrt() as usize).max(1);
     for y in (y0..=y1).step_by(step) {
-        for x in (x0..=x1).step_by(step) {
-            let (u, v, zw) = to_grid_at(&to_grid, x as f64, y as f64);
+        let span = (x0, x1, step as i64);
+        for x in row_columns(&to_grid, y as f64, (0.0, mf), (0.0, mf), span) {
+            let (u, v, iw) = to_grid_at(&to_grid, x as f64, y as f64);
             if !(u > 0.0 && v > 0.0 && u < mf && v < mf) {
                 continue;
             }
@@ -156,7 +220,7 @@ pub fn check_pattern(img: &GrayImage, quad: &[Point2<f64>; 4], m: usize) -> Opti
             let (c, r) = (u as i64, v as i64);
             let (fu, fv) = (u - c as f64, v - r as f64);
             let me = white[r as usize * m + c as usize];
-            let (gu2, gv2) = (guard2(&to_grid, 0, u, zw), guard2(&to_grid, 1, v, zw));
+            let (gu2, gv2) = (guard2(&to_grid, 0, u, iw), guard2(&to_grid, 1, v, iw));
             // Too near an edge of the expected pattern (a neighbour of the other colour, or
             // the outside of the marker, which may be anything)?
             let near = |dr: i64, dc: i64, d: f64, g2: f64| {
@@ -265,14 +329,15 @@ fn check_quiet_zone(
         let step = ((area / QUIET_SAMPLES).sqrt() as usize).max(1);
         let (mut judged, mut wrong) = (0usize, 0usize);
         for y in (y0..=y1).step_by(step) {
-            for x in (x0..=x1).step_by(step) {
-                let (u, v, zw) = to_grid_at(to_grid, x as f64, y as f64);
+            let span = (x0, x1, step as i64);
+            for x in row_columns(to_grid, y as f64, (u0, u1), (v0, v1), span) {
+                let (u, v, iw) = to_grid_at(to_grid, x as f64, y as f64);
                 if !(u >= u0 && u <= u1 && v >= v0 && v <= v1) {
                     continue;
                 }
                 let g = if row == 0 { u } else { v };
                 let depth = (g - edge).abs();
-                if depth * depth < guard2(to_grid, row, g, zw) {
+                if depth * depth < guard2(to_grid, row, g, iw) {
                     continue;
                 }
                 judged += 1;

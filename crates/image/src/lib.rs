@@ -125,25 +125,27 @@ impl GrayImage {
     }
 
     /// Bilinear sample at a sub-pixel position (integer = pixel centre), clamped at the border.
+    #[inline]
     pub fn sample_bilinear(&self, x: f64, y: f64) -> f64 {
-        if self.width == 0 || self.height == 0 || !x.is_finite() || !y.is_finite() {
+        let (w, h) = (self.width, self.height);
+        if w == 0 || h == 0 || !x.is_finite() || !y.is_finite() {
             return 0.0;
         }
-        let xm = (self.width - 1) as f64;
-        let ym = (self.height - 1) as f64;
-        let x = x.clamp(0.0, xm);
-        let y = y.clamp(0.0, ym);
+        let x = x.clamp(0.0, (w - 1) as f64);
+        let y = y.clamp(0.0, (h - 1) as f64);
         // Truncation is the floor here (x, y ≥ 0), without a call to a software floor on
-        // baseline x86-64, which has no rounding instruction.
-        let x0 = x as usize;
-        let y0 = y as usize;
-        let x1 = (x0 + 1).min(self.width - 1);
-        let y1 = (y0 + 1).min(self.height - 1);
+        // baseline x86-64, which has no rounding instruction. The cell starts one short of the
+        // last column (row) so that its neighbour exists: on the last pixel the whole weight
+        // then falls on it, the same value. One index, no per-pixel multiply.
+        let x0 = (x as usize).min(w.saturating_sub(2));
+        let y0 = (y as usize).min(h.saturating_sub(2));
+        let (dx, dy) = (usize::from(w > 1), if h > 1 { w } else { 0 });
         let fx = x - x0 as f64;
         let fy = y - y0 as f64;
-        let g = |x, y| self.get(x, y) as f64;
-        let top = g(x0, y0) * (1.0 - fx) + g(x1, y0) * fx;
-        let bottom = g(x0, y1) * (1.0 - fx) + g(x1, y1) * fx;
+        let i = y0 * w + x0;
+        let g = |k: usize| self.data[k] as f64;
+        let top = g(i) * (1.0 - fx) + g(i + dx) * fx;
+        let bottom = g(i + dy) * (1.0 - fx) + g(i + dy + dx) * fx;
         top * (1.0 - fy) + bottom * fy
     }
 
