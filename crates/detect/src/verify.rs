@@ -233,15 +233,21 @@ pub fn check_pattern(img: &GrayImage, quad: &[Point2<f64>; 4], m: usize) -> Opti
             {
                 continue;
             }
-            // Diagonal neighbours matter at the corners of cells.
+            // Diagonal neighbours matter at the corners of cells: only where the pixel is
+            // within the guard of a u side and of a v side (each term of the corner test below
+            // is then under 1), which few pixels are; the test's divisions are skipped for
+            // the rest.
+            let (nu, nv) = (fu.min(1.0 - fu), fv.min(1.0 - fv));
+            let near_corner = nu * nu < gu2 && nv * nv < gv2;
             let corner = |dr: i64, dc: i64, a: f64, b: f64| {
                 a * a / gu2 + b * b / gv2 < 1.0
                     && cell_white(r + dr, c + dc).is_none_or(|n| n != me)
             };
-            if corner(-1, -1, fu, fv)
-                || corner(-1, 1, 1.0 - fu, fv)
-                || corner(1, -1, fu, 1.0 - fv)
-                || corner(1, 1, 1.0 - fu, 1.0 - fv)
+            if near_corner
+                && (corner(-1, -1, fu, fv)
+                    || corner(-1, 1, 1.0 - fu, fv)
+                    || corner(1, -1, fu, 1.0 - fv)
+                    || corner(1, 1, 1.0 - fu, 1.0 - fv))
             {
                 continue;
             }
