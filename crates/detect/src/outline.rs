@@ -173,6 +173,9 @@ fn evaluate(samples: &[(Vector2<f64>, f64)], x: &Params) -> (f64, Normal, Params
     let mut jtj = Normal::zeros();
     let mut jtr = Params::zeros();
     let mut cost = 0.0;
+    // Upper triangles (15 entries) and Jᵀr of the pixels that see one side only, by side.
+    let mut single = [[0.0f64; 15]; 4];
+    let mut single_r = [[0.0f64; 5]; 4];
     'pixels: for (p, v) in samples {
         // Active sides: (side, 1 − R, ∂R/∂s, ∂R/∂σ, ∂s/∂φ).
         let mut act = [(0usize, 0.0, 0.0, 0.0, 0.0); 4];
@@ -200,6 +203,23 @@ fn evaluate(samples: &[(Vector2<f64>, f64)], x: &Params) -> (f64, Normal, Params
         }
         let k: f64 = act[..na].iter().map(|a| a.1).product();
         let res = b + cc * (1.0 - k) - v;
+        if na == 1 {
+            // Most pixels see one side: its (φ, ρ, σ) and B, C, summed in that side's own
+            // dense block (no indexed updates of the 14×14 matrix).
+            let (i, _, dr, ds, dphi) = act[0];
+            let g = cc * dr;
+            let val = [g * dphi, -g, cc * ds, 1.0, 1.0 - k];
+            let mut t = 0;
+            for a in 0..5 {
+                for c in a..5 {
+                    single[i][t] += val[a] * val[c];
+                    t += 1;
+                }
+                single_r[i][a] += val[a] * res;
+            }
+            cost += res * res;
+            continue;
+        }
         // Sparse Jacobian, indices ascending: the active sides' (φ, ρ, σ), then B, C.
         let mut idx = [0usize; 14];
         let mut val = [0.0; 14];
@@ -229,6 +249,17 @@ fn evaluate(samples: &[(Vector2<f64>, f64)], x: &Params) -> (f64, Normal, Params
             jtr[idx[a]] += val[a] * res;
         }
         cost += res * res;
+    }
+    for i in 0..4 {
+        let ix = [3 * i, 3 * i + 1, 3 * i + 2, 12, 13];
+        let mut t = 0;
+        for a in 0..5 {
+            for c in a..5 {
+                jtj[(ix[a], ix[c])] += single[i][t];
+                t += 1;
+            }
+            jtr[ix[a]] += single_r[i][a];
+        }
     }
     for a in 0..N {
         for c in 0..a {
