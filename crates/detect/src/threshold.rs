@@ -39,23 +39,24 @@ impl BoxSums {
             return;
         }
         let mut line = vec![0u8; pw];
-        let mut cur = vec![0u32; stride];
         for py in 0..ph {
             let row = img.row(py.saturating_sub(pad).min(h - 1));
             line[..pad].fill(row[0]);
             line[pad..pad + w].copy_from_slice(&row[..w]);
             line[pad + w..].fill(row[w - 1]);
-            // The row's prefix sums (serial), then the rows above (lane-wise).
+            // The row's prefix sums (serial) appended, then the row above added (lane-wise)
+            // in place: no row buffer to copy.
             let mut acc = 0u32;
-            for (o, &v) in cur[1..].iter_mut().zip(&line) {
+            self.sums.push(0);
+            self.sums.extend(line.iter().map(|&v| {
                 acc = acc.wrapping_add(v as u32);
-                *o = acc;
-            }
-            let prev = &self.sums[py * stride..][..stride];
+                acc
+            }));
+            let (done, cur) = self.sums.split_at_mut((py + 1) * stride);
+            let prev = &done[py * stride..];
             for (o, &p) in cur.iter_mut().zip(prev) {
                 *o = o.wrapping_add(p);
             }
-            self.sums.extend_from_slice(&cur);
         }
     }
 }

@@ -163,6 +163,27 @@ fn pixel_box(points: &[Point2<f64>], w: i64, h: i64) -> (i64, i64, i64, i64) {
         (hi(|p| p.y).ceil() as i64).min(h - 1),
     )
 }
+/// Neighbour bits of a cell in the pattern check: (row step, column step, bit).
+const W: u8 = 1;
+const E: u8 = 2;
+const N: u8 = 4;
+const S: u8 = 8;
+const NW: u8 = 16;
+const NE: u8 = 32;
+const SW: u8 = 64;
+const SE: u8 = 128;
+const DIAGONAL: u8 = NW | NE | SW | SE;
+const NEIGHBOURS: [(i64, i64, u8); 8] = [
+    (0, -1, W),
+    (0, 1, E),
+    (-1, 0, N),
+    (1, 0, S),
+    (-1, -1, NW),
+    (-1, 1, NE),
+    (1, -1, SW),
+    (1, 1, SE),
+];
+
 /// A pixel is wrong when it is past the threshold by this fraction of the contrast: noise and
 /// uneven light do not reach it, a printed edge does.
 const WRONG_MARGIN: f64 = 0.15;
@@ -202,6 +223,20 @@ pub fn check_pattern(img: &GrayImage, quad: &[Point2<f64>; 4], m: usize) -> Opti
         (r >= 0 && c >= 0 && r < m as i64 && c < m as i64)
             .then(|| white[r as usize * m + c as usize])
     };
+    // Per cell, the neighbours (bits W E N S NW NE SW SE) of the other colour or outside.
+    let differs: Vec<u8> = (0..m * m)
+        .map(|k| {
+            let (r, c) = ((k / m) as i64, (k % m) as i64);
+            let me = white[k];
+            NEIGHBOURS.iter().fold(0u8, |acc, &(dr, dc, bit)| {
+                if cell_white(r + dr, c + dc).is_none_or(|n| n != me) {
+                    acc | bit
+                } else {
+                    acc
+                }
+            })
+        })
+        .collect();
     let (mut judged, mut wrong) = (0usize, 0usize);
     // A large marker is judged on every step-th pixel of every step-th row, still some
     // PATTERN_PIXELS of them: the rule is a fraction, and a look-alike's 0.3% of them is
@@ -220,36 +255,47 @@ pub fn check_pattern(img: &GrayImage, quad: &[Point2<f64>; 4], m: usize) -> Opti
             let (c, r) = (u as i64, v as i64);
             let (fu, fv) = (u - c as f64, v - r as f64);
             let me = white[r as usize * m + c as usize];
-            let (gu2, gv2) = (guard2(&to_grid, 0, u, iw), guard2(&to_grid, 1, v, iw));
-            // Too near an edge of the expected pattern (a neighbour of the other colour, or
-            // the outside of the marker, which may be anything)?
-            let near = |dr: i64, dc: i64, d: f64, g2: f64| {
-                d * d < g2 && cell_white(r + dr, c + dc).is_none_or(|n| n != me)
-            };
-            if near(0, -1, fu, gu2)
-                || near(0, 1, 1.0 - fu, gu2)
-                || near(-1, 0, fv, gv2)
-                || near(1, 0, 1.0 - fv, gv2)
-            {
-                continue;
-            }
-            // Diagonal neighbours matter at the corners of cells: only where the pixel is
-            // within the guard of a u side and of a v side (each term of the corner test below
-            // is then under 1), which few pixels are; the test's divisions are skipped for
-            // the rest.
-            let (nu, nv) = (fu.min(1.0 - fu), fv.min(1.0 - fv));
-            let near_corner = nu * nu < gu2 && nv * nv < gv2;
-            let corner = |dr: i64, dc: i64, a: f64, b: f64| {
-                a * a / gu2 + b * b / gv2 < 1.0
-                    && cell_white(r + dr, c + dc).is_none_or(|n| n != me)
-            };
-            if near_corner
-                && (corner(-1, -1, fu, fv)
-                    || corner(-1, 1, 1.0 - fu, fv)
-                    || corner(1, -1, fu, 1.0 - fv)
-                    || corner(1, 1, 1.0 - fu, 1.0 - fv))
-            {
-                continue;
+            // Which neighbours are another colour or outside: a guard is computed only
+            // along an axis where one is (each test below needs its neighbour to differ).
+            let f = differs[r as usize * m + c as usize];
+            if f != 0 {
+                let gu2 = if f & (W | E | DIAGONAL) != 0 {
+                    guard2(&to_grid, 0, u, iw)
+                } else {
+                    0.0
+                };
+                let gv2 = if f & (N | S | DIAGONAL) != 0 {
+                    guard2(&to_grid, 1, v, iw)
+                } else {
+                    0.0
+                };
+                // Too near an edge of the expected pattern (a neighbour of the other colour,
+                // or the outside of the marker, which may be anything)?
+                let near = |bit: u8, d: f64, g2: f64| f & bit != 0 && d * d < g2;
+                if near(W, fu, gu2)
+                    || near(E, 1.0 - fu, gu2)
+                    || near(N, fv, gv2)
+                    || near(S, 1.0 - fv, gv2)
+                {
+                    continue;
+                }
+                // Diagonal neighbours matter at the corners of cells: only where the pixel is
+                // within the guard of a u side and of a v side (each term of the corner test
+                // is then under 1), which few pixels are.
+                if f & DIAGONAL != 0 {
+                    let (nu, nv) = (fu.min(1.0 - fu), fv.min(1.0 - fv));
+                    let corner =
+                        |bit: u8, a: f64, b: f64| f & bit != 0 && a * a / gu2 + b * b / gv2 < 1.0;
+                    if nu * nu < gu2
+                        && nv * nv < gv2
+                        && (corner(NW, fu, fv)
+                            || corner(NE, 1.0 - fu, fv)
+                            || corner(SW, fu, 1.0 - fv)
+                            || corner(SE, 1.0 - fu, 1.0 - fv))
+                    {
+                        continue;
+                    }
+                }
             }
             judged += 1;
             wrong += reads_wrong(data[(y * w + x) as usize], me, t, contrast) as usize;
