@@ -9,7 +9,7 @@ use tagtrail_markers::Dictionary;
 use crate::DetectError;
 use crate::config::DetectConfig;
 use crate::decode::{DecodeFailure, decode, decode_size, order_corners};
-use crate::quad::fit_quad;
+use crate::quad::{centroid, fit_quad};
 use crate::refine::{refine_corners, snap_quad};
 use crate::segment::{SegmentBuffers, components, trace_outer};
 use crate::threshold::{BoxSums, adaptive_threshold, downscale_into};
@@ -457,10 +457,6 @@ impl Detector {
 /// Every corner of `a` within a pixel of a corner of `b`.
 fn same_quad(a: &[Point2<f64>; 4], b: &[Point2<f64>; 4]) -> bool {
     a.iter().all(|p| b.iter().any(|q| (p - q).norm() < 1.0))
-}
-
-fn centroid(q: &[Point2<f64>; 4]) -> Point2<f64> {
-    Point2::from((q[0].coords + q[1].coords + q[2].coords + q[3].coords) / 4.0)
 }
 
 /// Point in a convex quad of either winding.

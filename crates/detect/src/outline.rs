@@ -45,7 +45,7 @@ pub(crate) fn fit_outline(
     if shortest >= MAX_SIDE_PX || longest >= MAX_LONG_PX {
         return None;
     }
-    let c = Point2::from((q[0].coords + q[1].coords + q[2].coords + q[3].coords) / 4.0);
+    let c = crate::quad::centroid(q);
     let mut x = Params::zeros();
     let mut r_in = [0.0; 4];
     let mut cell_across = [0.0; 4];

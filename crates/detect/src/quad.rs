@@ -186,6 +186,11 @@ pub fn signed_area(q: &[Point2<f64>]) -> f64 {
         / 2.0
 }
 
+/// The mean of a quad's four corners.
+pub(crate) fn centroid(q: &[Point2<f64>; 4]) -> Point2<f64> {
+    Point2::from((q[0].coords + q[1].coords + q[2].coords + q[3].coords) / 4.0)
+}
+
 /// The contour's quad, if it is one: four DP vertices, convex, sides long enough and away
 /// from the image border. `width`/`height` are the image size.
 pub fn fit_quad(

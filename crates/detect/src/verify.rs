@@ -163,7 +163,8 @@ fn pixel_box(points: &[Point2<f64>], w: i64, h: i64) -> (i64, i64, i64, i64) {
         (hi(|p| p.y).ceil() as i64).min(h - 1),
     )
 }
-/// Neighbour bits of a cell in the pattern check: (row step, column step, bit).
+
+// Neighbour bits of a cell in the pattern check, one per neighbour.
 const W: u8 = 1;
 const E: u8 = 2;
 const N: u8 = 4;
@@ -173,6 +174,7 @@ const NE: u8 = 32;
 const SW: u8 = 64;
 const SE: u8 = 128;
 const DIAGONAL: u8 = NW | NE | SW | SE;
+/// Each neighbour as (row step, column step, bit).
 const NEIGHBOURS: [(i64, i64, u8); 8] = [
     (0, -1, W),
     (0, 1, E),
@@ -201,13 +203,10 @@ pub fn check_pattern(img: &GrayImage, quad: &[Point2<f64>; 4], m: usize) -> Opti
     let mf = m as f64;
     let square = grid_square(m);
     // Image → grid coordinates.
-    let centre = Point2::from(
-        quad.iter()
-            .map(|p| p.coords)
-            .sum::<nalgebra::Vector2<f64>>()
-            / 4.0,
+    let to_grid = positive_at(
+        Homography::from_4_points(quad, &square).ok()?.0,
+        crate::quad::centroid(quad),
     );
-    let to_grid = positive_at(Homography::from_4_points(quad, &square).ok()?.0, centre);
     let side = (0..4)
         .map(|i| (quad[(i + 1) % 4] - quad[i]).norm())
         .fold(f64::MAX, f64::min);
