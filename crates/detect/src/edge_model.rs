@@ -16,7 +16,7 @@ use nalgebra::{Matrix5, Point2, Vector5};
 const LANES: usize = 8;
 
 /// A band's pixels by column: coordinates relative to the band's midpoint, values, and
-/// weights (1; 0 for the padding that fills the last block). Reused from edge to edge.
+/// weights (1; 0 for the padding that fills the last block).
 #[derive(Default)]
 pub(crate) struct EdgeSamples {
     x: Vec<f32>,
@@ -379,30 +379,6 @@ mod avx2 {
     }
 }
 
-/// [`ramp`] in f32, for the lane-wise edge fits.
-#[inline(always)]
-fn ramp32(s: f32, sigma: f32, inv_sigma: f32) -> (f32, f32, f32) {
-    let a = (s + 0.5) * inv_sigma;
-    let b = (s - 0.5) * inv_sigma;
-    let (ca, pa) = norm_cdf_pdf32(a);
-    let (cb, pb) = norm_cdf_pdf32(b);
-    let g = |z: f32, c: f32, p: f32| z * c + p;
-    (sigma * (g(a, ca, pa) - g(b, cb, pb)), ca - cb, pa - pb)
-}
-
-/// [`norm_cdf_pdf`] in f32.
-#[inline(always)]
-fn norm_cdf_pdf32(z: f32) -> (f32, f32) {
-    let x = z.abs() * std::f32::consts::FRAC_1_SQRT_2;
-    let e = exp_neg32(-0.5 * z * z);
-    let t = 1.0 / (1.0 + ERF_P as f32 * x);
-    let a = ERF_A.map(|a| a as f32);
-    let poly = t * (a[0] + t * (a[1] + t * (a[2] + t * (a[3] + t * a[4]))));
-    let half_erfc = 0.5 * poly * e;
-    let cdf = if z >= 0.0 { 1.0 - half_erfc } else { half_erfc };
-    (cdf, PDF_0 as f32 * e)
-}
-
 /// `exp(x)` for `x ≤ 0` in f32, to a relative 2e-7: Cephes' `expf` (range reduction by
 /// `ln 2` in two parts, `1 + r + r²·P(r)`), without a branch so that it vectorises.
 #[inline(always)]
@@ -441,35 +417,46 @@ const EXP32_C: [f32; 6] = [
     0.5,
 ];
 
-/// The profile of a straight edge seen by square pixels: a unit step blurred by a Gaussian
-/// of `sigma` and averaged over a pixel, `R(s) = ∫ Φ((s+u)/σ) du` for `u ∈ [−½, ½]`, which is
-/// `σ·(G(a) − G(b))` with `a = (s+½)/σ`, `b = (s−½)/σ` and `G(z) = z·Φ(z) + φ(z)`. Returns
-/// `(R, ∂R/∂s, ∂R/∂σ)`; the last two are `Φ(a) − Φ(b)` and `φ(a) − φ(b)`. Unlike a logistic,
-/// this fits an axis-aligned sharp edge (one intermediate pixel per row) without bias.
-/// `inv_sigma` is `1/σ` (one division per fit evaluation rather than two per sample).
-#[inline(always)]
-pub(crate) fn ramp(s: f64, sigma: f64, inv_sigma: f64) -> (f64, f64, f64) {
-    let a = (s + 0.5) * inv_sigma;
-    let b = (s - 0.5) * inv_sigma;
-    let (ca, pa) = norm_cdf_pdf(a);
-    let (cb, pb) = norm_cdf_pdf(b);
-    let g = |z: f64, c: f64, p: f64| z * c + p;
-    (sigma * (g(a, ca, pa) - g(b, cb, pb)), ca - cb, pa - pb)
+/// The ramp and the normal CDF and PDF, written once for both float types: the f64 pair
+/// serves the outline fit, the f32 pair the lane-wise edge fits (whose AVX2 versions give
+/// its bits).
+macro_rules! ramp_fns {
+    ($f:ident, $ramp:ident, $cdf:ident, $exp:ident) => {
+        /// The profile of a straight edge seen by square pixels: a unit step blurred by a
+        /// Gaussian of `sigma` and averaged over a pixel, `R(s) = ∫ Φ((s+u)/σ) du` for
+        /// `u ∈ [−½, ½]`, which is `σ·(G(a) − G(b))` with `a = (s+½)/σ`, `b = (s−½)/σ` and
+        /// `G(z) = z·Φ(z) + φ(z)`. Returns `(R, ∂R/∂s, ∂R/∂σ)`; the last two are
+        /// `Φ(a) − Φ(b)` and `φ(a) − φ(b)`. Unlike a logistic, this fits an axis-aligned sharp
+        /// edge (one intermediate pixel per row) without bias. `inv_sigma` is `1/σ` (one
+        /// division per fit evaluation rather than two per sample).
+        #[inline(always)]
+        pub(crate) fn $ramp(s: $f, sigma: $f, inv_sigma: $f) -> ($f, $f, $f) {
+            let a = (s + 0.5) * inv_sigma;
+            let b = (s - 0.5) * inv_sigma;
+            let (ca, pa) = $cdf(a);
+            let (cb, pb) = $cdf(b);
+            let g = |z: $f, c: $f, p: $f| z * c + p;
+            (sigma * (g(a, ca, pa) - g(b, cb, pb)), ca - cb, pa - pb)
+        }
+
+        /// Standard normal CDF and PDF from one exponential: Abramowitz & Stegun 7.1.26 for
+        /// erf (absolute error below 1.5e-7) shares `exp(−z²/2)` with the density.
+        #[inline(always)]
+        fn $cdf(z: $f) -> ($f, $f) {
+            let x = z.abs() * std::$f::consts::FRAC_1_SQRT_2;
+            let e = $exp(-0.5 * z * z);
+            let t = 1.0 / (1.0 + ERF_P as $f * x);
+            let a = ERF_A.map(|a| a as $f);
+            let poly = t * (a[0] + t * (a[1] + t * (a[2] + t * (a[3] + t * a[4]))));
+            let half_erfc = 0.5 * poly * e;
+            let cdf = if z >= 0.0 { 1.0 - half_erfc } else { half_erfc };
+            (cdf, PDF_0 as $f * e)
+        }
+    };
 }
 
-/// Standard normal CDF and PDF from one exponential: Abramowitz & Stegun 7.1.26 for erf
-/// (absolute error below 1.5e-7) shares `exp(−z²/2)` with the density.
-#[inline(always)]
-fn norm_cdf_pdf(z: f64) -> (f64, f64) {
-    let x = z.abs() * std::f64::consts::FRAC_1_SQRT_2;
-    let e = exp_neg(-0.5 * z * z);
-    let t = 1.0 / (1.0 + ERF_P * x);
-    let a = ERF_A;
-    let poly = t * (a[0] + t * (a[1] + t * (a[2] + t * (a[3] + t * a[4]))));
-    let half_erfc = 0.5 * poly * e;
-    let cdf = if z >= 0.0 { 1.0 - half_erfc } else { half_erfc };
-    (cdf, PDF_0 * e)
-}
+ramp_fns!(f64, ramp, norm_cdf_pdf, exp_neg);
+ramp_fns!(f32, ramp32, norm_cdf_pdf32, exp_neg32);
 
 /// Abramowitz & Stegun 7.1.26.
 const ERF_P: f64 = 0.327_591_1;
