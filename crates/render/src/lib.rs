@@ -50,6 +50,8 @@ mod ray;
 pub mod renderer;
 /// Routes along a layout's track.
 pub mod route;
+/// The nearest plane of each ray of a lattice row.
+mod row_hits;
 /// Scene description (plain data).
 pub mod scene;
 /// Camera and robot motion over time, rendered frame by frame.

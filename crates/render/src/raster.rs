@@ -28,7 +28,8 @@ use tagtrail_geometry::CameraModel;
 
 use crate::buffer::{FloatImage, for_rows};
 use crate::error::RenderError;
-use crate::ray::{CameraPlane, Hit, RowHits};
+use crate::ray::{CameraPlane, Hit};
+use crate::row_hits::RowHits;
 use crate::texture::{Prepared, class};
 
 /// Anti-aliasing settings.

@@ -8,13 +8,13 @@ use tagtrail_geometry::Pose;
 /// A plane expressed in the camera frame, with the rectangle its texture occupies.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct CameraPlane {
-    origin: Vector3<f64>,
-    ex: Vector3<f64>,
-    ey: Vector3<f64>,
-    normal: Vector3<f64>,
+    pub(crate) origin: Vector3<f64>,
+    pub(crate) ex: Vector3<f64>,
+    pub(crate) ey: Vector3<f64>,
+    pub(crate) normal: Vector3<f64>,
     /// `normal · origin`: the plane is `{p : normal · p = offset}`.
-    offset: f64,
-    bounds: [f64; 4],
+    pub(crate) offset: f64,
+    pub(crate) bounds: [f64; 4],
 }
 
 /// Where a ray meets a plane.
@@ -69,91 +69,6 @@ impl CameraPlane {
         let h = self.intersect(v)?;
         let [x0, y0, x1, y1] = self.bounds;
         (h.local.x >= x0 && h.local.x <= x1 && h.local.y >= y0 && h.local.y <= y1).then_some(h)
-    }
-}
-
-/// The nearest hits of a row of rays, filled plane by plane by [`CameraPlane::hit_row`].
-#[derive(Default)]
-pub(crate) struct RowHits {
-    /// Plane index of the hit, `u32::MAX` for none.
-    pub plane: Vec<u32>,
-    pub depth: Vec<f64>,
-    pub local: Vec<[f64; 2]>,
-    pub front: Vec<bool>,
-}
-
-impl RowHits {
-    /// Clears for `n` rays.
-    pub fn reset(&mut self, n: usize) {
-        self.plane.clear();
-        self.plane.resize(n, u32::MAX);
-        self.depth.clear();
-        self.depth.resize(n, f64::INFINITY);
-        self.local.clear();
-        self.local.resize(n, [0.0; 2]);
-        self.front.clear();
-        self.front.resize(n, false);
-    }
-
-    /// Hit `k` as [`Surfaces::trace`](crate::raster::Surfaces::trace) gives it.
-    #[inline]
-    pub fn get(&self, k: usize) -> Option<(usize, Hit)> {
-        (self.plane[k] != u32::MAX).then(|| {
-            (
-                self.plane[k] as usize,
-                Hit {
-                    depth: self.depth[k],
-                    local: Point2::new(self.local[k][0], self.local[k][1]),
-                    front: self.front[k],
-                },
-            )
-        })
-    }
-}
-
-impl CameraPlane {
-    /// [`hit`](Self::hit) for rays `(x, y, 1)` of a row (NaN: no ray), merged into `best` as
-    /// plane `index` of [`Surfaces::trace`](crate::raster::Surfaces::trace)'s loop does: the
-    /// same arithmetic in the same order, so the same hits, in a loop without calls.
-    pub fn hit_row(
-        &self,
-        rays: &[[f64; 2]],
-        ray_box: Option<[f64; 4]>,
-        index: u32,
-        decal: f64,
-        best: &mut RowHits,
-    ) {
-        let [bx0, by0, bx1, by1] = ray_box.unwrap_or([
-            f64::NEG_INFINITY,
-            f64::NEG_INFINITY,
-            f64::INFINITY,
-            f64::INFINITY,
-        ]);
-        let [x0, y0, x1, y1] = self.bounds;
-        let (n, o, ex, ey) = (self.normal, self.origin, self.ex, self.ey);
-        for (k, &[x, y]) in rays.iter().enumerate() {
-            // A NaN ray fails every comparison, as it never reaches trace.
-            if !(x >= bx0 && x <= bx1 && y >= by0 && y <= by1) {
-                continue;
-            }
-            let denom = n.x * x + n.y * y + n.z * 1.0;
-            let depth = self.offset / denom;
-            if !(depth > 0.0 && depth < f64::INFINITY) {
-                continue;
-            }
-            let d = [x * depth - o.x, y * depth - o.y, 1.0 * depth - o.z];
-            let lx = ex.x * d[0] + ex.y * d[1] + ex.z * d[2];
-            let ly = ey.x * d[0] + ey.y * d[1] + ey.z * d[2];
-            if !(lx >= x0 && lx <= x1 && ly >= y0 && ly <= y1) {
-                continue;
-            }
-            if best.plane[k] == u32::MAX || depth <= best.depth[k] * decal {
-                best.plane[k] = index;
-                best.depth[k] = depth;
-                best.local[k] = [lx, ly];
-                best.front[k] = denom < 0.0;
-            }
-        }
     }
 }
 

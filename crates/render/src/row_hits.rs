@@ -1,0 +1,353 @@
+//! The nearest plane hit by each ray of a lattice row, plane by plane: the rasteriser's
+//! inner loop. Four rays at a time with AVX2 where the CPU has it, else one at a time; both
+//! do the same IEEE operations in the same order (no fused multiply-add), so the hits are
+//! the same bits either way, and the same as [`Surfaces::trace`](crate::raster::Surfaces::trace)
+//! gives ray by ray.
+
+use nalgebra::Point2;
+
+use crate::ray::{CameraPlane, Hit};
+
+/// The nearest hits of a row of rays, filled plane by plane by [`CameraPlane::hit_row`].
+#[derive(Default)]
+pub(crate) struct RowHits {
+    /// Plane index of the hit, `u32::MAX` for none.
+    pub plane: Vec<u32>,
+    /// Depth of the hit, `+∞` for none.
+    pub depth: Vec<f64>,
+    pub local: Vec<[f64; 2]>,
+    pub front: Vec<bool>,
+}
+
+impl RowHits {
+    /// Clears for `n` rays.
+    pub fn reset(&mut self, n: usize) {
+        self.plane.clear();
+        self.plane.resize(n, u32::MAX);
+        self.depth.clear();
+        self.depth.resize(n, f64::INFINITY);
+        self.local.clear();
+        self.local.resize(n, [0.0; 2]);
+        self.front.clear();
+        self.front.resize(n, false);
+    }
+
+    /// Hit `k` as [`Surfaces::trace`](crate::raster::Surfaces::trace) gives it.
+    #[inline]
+    pub fn get(&self, k: usize) -> Option<(usize, Hit)> {
+        (self.plane[k] != u32::MAX).then(|| {
+            (
+                self.plane[k] as usize,
+                Hit {
+                    depth: self.depth[k],
+                    local: Point2::new(self.local[k][0], self.local[k][1]),
+                    front: self.front[k],
+                },
+            )
+        })
+    }
+}
+
+impl CameraPlane {
+    /// [`hit`](Self::hit) for rays `(x, y, 1)` of a row (NaN: no ray), merged into `best` as
+    /// plane `index` of [`Surfaces::trace`](crate::raster::Surfaces::trace)'s loop does: a
+    /// hit replaces the best so far when it is no deeper than `decal` times it.
+    pub fn hit_row(
+        &self,
+        rays: &[[f64; 2]],
+        ray_box: Option<[f64; 4]>,
+        index: u32,
+        decal: f64,
+        best: &mut RowHits,
+    ) {
+        let bounds = ray_box.unwrap_or([
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::INFINITY,
+        ]);
+        let mut start = 0;
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: AVX2 is present (checked just above).
+            start = unsafe { avx2::hit_row(self, rays, bounds, index, decal, best) };
+        }
+        self.hit_row_scalar(rays, start, bounds, index, decal, best);
+    }
+
+    /// Rays `start..` one at a time.
+    fn hit_row_scalar(
+        &self,
+        rays: &[[f64; 2]],
+        start: usize,
+        [bx0, by0, bx1, by1]: [f64; 4],
+        index: u32,
+        decal: f64,
+        best: &mut RowHits,
+    ) {
+        let [x0, y0, x1, y1] = self.bounds;
+        let (n, o, ex, ey) = (self.normal, self.origin, self.ex, self.ey);
+        for (k, &[x, y]) in rays.iter().enumerate().skip(start) {
+            // A NaN ray fails every comparison, as it never reaches trace.
+            if !(x >= bx0 && x <= bx1 && y >= by0 && y <= by1) {
+                continue;
+            }
+            let denom = n.x * x + n.y * y + n.z * 1.0;
+            let depth = self.offset / denom;
+            if !(depth > 0.0 && depth < f64::INFINITY) {
+                continue;
+            }
+            let d = [x * depth - o.x, y * depth - o.y, 1.0 * depth - o.z];
+            let lx = ex.x * d[0] + ex.y * d[1] + ex.z * d[2];
+            let ly = ey.x * d[0] + ey.y * d[1] + ey.z * d[2];
+            if !(lx >= x0 && lx <= x1 && ly >= y0 && ly <= y1) {
+                continue;
+            }
+            // No hit yet is depth +∞, which every finite depth is within.
+            if depth <= best.depth[k] * decal {
+                best.plane[k] = index;
+                best.depth[k] = depth;
+                best.local[k] = [lx, ly];
+                best.front[k] = denom < 0.0;
+            }
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use std::arch::x86_64::*;
+
+    use super::RowHits;
+    use crate::ray::CameraPlane;
+
+    /// [`CameraPlane::hit_row`] for the first multiple of four rays; returns how many it did.
+    #[target_feature(enable = "avx2")]
+    pub(super) fn hit_row(
+        p: &CameraPlane,
+        rays: &[[f64; 2]],
+        [bx0, by0, bx1, by1]: [f64; 4],
+        index: u32,
+        decal: f64,
+        best: &mut RowHits,
+    ) -> usize {
+        let n4 = rays.len() / 4 * 4;
+        assert!(best.depth.len() >= n4 && best.local.len() >= n4);
+        assert!(best.plane.len() >= n4 && best.front.len() >= n4);
+        let s = _mm256_set1_pd;
+        let (bx0, by0, bx1, by1) = (s(bx0), s(by0), s(bx1), s(by1));
+        let [x0, y0, x1, y1] = p.bounds;
+        let (x0, y0, x1, y1) = (s(x0), s(y0), s(x1), s(y1));
+        let (nx, ny, nz) = (s(p.normal.x), s(p.normal.y), s(p.normal.z));
+        let (ox, oy, oz) = (s(p.origin.x), s(p.origin.y), s(p.origin.z));
+        let (exx, exy, exz) = (s(p.ex.x), s(p.ex.y), s(p.ex.z));
+        let (eyx, eyy, eyz) = (s(p.ey.x), s(p.ey.y), s(p.ey.z));
+        let (offset, decal, zero, inf) = (s(p.offset), s(decal), s(0.0), s(f64::INFINITY));
+        let mut k = 0;
+        while k < n4 {
+            // SAFETY: k + 4 <= n4 <= every slice's length (asserted); unaligned loads and
+            // stores of plain f64 data.
+            unsafe {
+                let r = rays.as_ptr().add(k) as *const f64;
+                let (a, b) = (_mm256_loadu_pd(r), _mm256_loadu_pd(r.add(4)));
+                // [x0 y0 x1 y1], [x2 y2 x3 y3] → x, y in ray order.
+                let x = _mm256_permute4x64_pd(_mm256_unpacklo_pd(a, b), 0b11_01_10_00);
+                let y = _mm256_permute4x64_pd(_mm256_unpackhi_pd(a, b), 0b11_01_10_00);
+                let inside_box = _mm256_and_pd(
+                    _mm256_and_pd(
+                        _mm256_cmp_pd(x, bx0, _CMP_GE_OQ),
+                        _mm256_cmp_pd(x, bx1, _CMP_LE_OQ),
+                    ),
+                    _mm256_and_pd(
+                        _mm256_cmp_pd(y, by0, _CMP_GE_OQ),
+                        _mm256_cmp_pd(y, by1, _CMP_LE_OQ),
+                    ),
+                );
+                if _mm256_movemask_pd(inside_box) == 0 {
+                    k += 4;
+                    continue;
+                }
+                let denom = _mm256_add_pd(
+                    _mm256_add_pd(_mm256_mul_pd(nx, x), _mm256_mul_pd(ny, y)),
+                    nz,
+                );
+                let depth = _mm256_div_pd(offset, denom);
+                let ahead = _mm256_and_pd(
+                    _mm256_cmp_pd(depth, zero, _CMP_GT_OQ),
+                    _mm256_cmp_pd(depth, inf, _CMP_LT_OQ),
+                );
+                let d0 = _mm256_sub_pd(_mm256_mul_pd(x, depth), ox);
+                let d1 = _mm256_sub_pd(_mm256_mul_pd(y, depth), oy);
+                let d2 = _mm256_sub_pd(depth, oz);
+                let dot = |a: __m256d, b: __m256d, c: __m256d| {
+                    _mm256_add_pd(
+                        _mm256_add_pd(_mm256_mul_pd(a, d0), _mm256_mul_pd(b, d1)),
+                        _mm256_mul_pd(c, d2),
+                    )
+                };
+                let lx = dot(exx, exy, exz);
+                let ly = dot(eyx, eyy, eyz);
+                let on_rect = _mm256_and_pd(
+                    _mm256_and_pd(
+                        _mm256_cmp_pd(lx, x0, _CMP_GE_OQ),
+                        _mm256_cmp_pd(lx, x1, _CMP_LE_OQ),
+                    ),
+                    _mm256_and_pd(
+                        _mm256_cmp_pd(ly, y0, _CMP_GE_OQ),
+                        _mm256_cmp_pd(ly, y1, _CMP_LE_OQ),
+                    ),
+                );
+                let old = _mm256_loadu_pd(best.depth.as_ptr().add(k));
+                let nearer = _mm256_cmp_pd(depth, _mm256_mul_pd(old, decal), _CMP_LE_OQ);
+                let take = _mm256_and_pd(
+                    _mm256_and_pd(inside_box, ahead),
+                    _mm256_and_pd(on_rect, nearer),
+                );
+                let bits = _mm256_movemask_pd(take);
+                if bits == 0 {
+                    k += 4;
+                    continue;
+                }
+                _mm256_storeu_pd(
+                    best.depth.as_mut_ptr().add(k),
+                    _mm256_blendv_pd(old, depth, take),
+                );
+                // [lx ly] pairs in ray order, merged with the old ones.
+                // [lx0 ly0 lx2 ly2], [lx1 ly1 lx3 ly3] → rays 0 1, rays 2 3.
+                let lo = _mm256_unpacklo_pd(lx, ly);
+                let hi = _mm256_unpackhi_pd(lx, ly);
+                let pairs_lo = _mm256_permute2f128_pd(lo, hi, 0x20);
+                let pairs_hi = _mm256_permute2f128_pd(lo, hi, 0x31);
+                let take_lo = _mm256_permute4x64_pd(take, 0b01_01_00_00);
+                let take_hi = _mm256_permute4x64_pd(take, 0b11_11_10_10);
+                let l = best.local.as_mut_ptr().add(k) as *mut f64;
+                _mm256_storeu_pd(l, _mm256_blendv_pd(_mm256_loadu_pd(l), pairs_lo, take_lo));
+                _mm256_storeu_pd(
+                    l.add(4),
+                    _mm256_blendv_pd(_mm256_loadu_pd(l.add(4)), pairs_hi, take_hi),
+                );
+                let front = _mm256_movemask_pd(_mm256_cmp_pd(denom, zero, _CMP_LT_OQ));
+                for lane in 0..4 {
+                    if bits >> lane & 1 == 1 {
+                        *best.plane.get_unchecked_mut(k + lane) = index;
+                        *best.front.get_unchecked_mut(k + lane) = front >> lane & 1 == 1;
+                    }
+                }
+            }
+            k += 4;
+        }
+        n4
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Translation3, UnitQuaternion, Vector3};
+    use tagtrail_geometry::{Pose, Rng};
+
+    /// Rays over a plane's edges, some NaN, some that miss it, through both faces.
+    fn rays(rng: &mut Rng, n: usize) -> Vec<[f64; 2]> {
+        (0..n)
+            .map(|i| {
+                if i % 17 == 5 {
+                    [f64::NAN; 2]
+                } else {
+                    [rng.range(-0.6, 0.6), rng.range(-0.45, 0.45)]
+                }
+            })
+            .collect()
+    }
+
+    /// A sheet facing the camera 2 m away (slightly turned) with a decal on it, a sheet
+    /// 1.5 m away seen from behind, and a floor 0.3 m below reaching behind the camera.
+    fn planes() -> Vec<CameraPlane> {
+        let facing = UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.1, 0.05);
+        let sheet = Pose::from_parts(Translation3::new(-0.5, 0.3, 2.0), facing);
+        let floor = Pose::from_parts(
+            Translation3::new(0.0, 0.3, 0.0),
+            UnitQuaternion::from_axis_angle(&Vector3::x_axis(), -std::f64::consts::FRAC_PI_2),
+        );
+        vec![
+            CameraPlane::new(&sheet, [0.0, 0.0, 1.0, 0.6]),
+            CameraPlane::new(&sheet, [0.2, 0.2, 0.5, 0.4]),
+            CameraPlane::new(
+                &Pose::from_parts(
+                    Translation3::new(0.2, -0.5, 1.5),
+                    UnitQuaternion::identity(),
+                ),
+                [0.0, 0.0, 0.6, 0.6],
+            ),
+            CameraPlane::new(&floor, [-3.0, -3.0, 3.0, 3.0]),
+        ]
+    }
+
+    #[test]
+    fn lane_wise_and_scalar_rows_give_the_same_bits() {
+        let mut rng = Rng::new(3);
+        for n in [0, 3, 4, 9, 64, 641] {
+            let row = rays(&mut rng, n);
+            let mut fast = RowHits::default();
+            let mut slow = RowHits::default();
+            fast.reset(n);
+            slow.reset(n);
+            for (i, p) in planes().iter().enumerate() {
+                let ray_box = (i == 1).then_some([-0.2, -0.2, 0.2, 0.1]);
+                p.hit_row(&row, ray_box, i as u32, 1.0 + 1e-9, &mut fast);
+                let b = ray_box.unwrap_or([
+                    f64::NEG_INFINITY,
+                    f64::NEG_INFINITY,
+                    f64::INFINITY,
+                    f64::INFINITY,
+                ]);
+                p.hit_row_scalar(&row, 0, b, i as u32, 1.0 + 1e-9, &mut slow);
+            }
+            assert_eq!(fast.plane, slow.plane, "n {n}");
+            assert_eq!(fast.front, slow.front, "n {n}");
+            let bits = |v: &[f64]| v.iter().map(|d| d.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&fast.depth), bits(&slow.depth), "n {n}");
+            let flat = |v: &[[f64; 2]]| v.iter().flatten().map(|d| d.to_bits()).collect::<Vec<_>>();
+            assert_eq!(flat(&fast.local), flat(&slow.local), "n {n}");
+            if n == 641 {
+                // Every kind of outcome occurs: each plane wins somewhere, and some rays miss.
+                for i in 0..4 {
+                    assert!(fast.plane.contains(&i), "plane {i} never nearest");
+                }
+                assert!(fast.plane.contains(&u32::MAX));
+                assert!(fast.front.contains(&true) && fast.front.contains(&false));
+            }
+        }
+    }
+
+    #[test]
+    fn a_row_gives_the_hits_of_tracing_ray_by_ray() {
+        let mut rng = Rng::new(4);
+        let row = rays(&mut rng, 333);
+        let planes = planes();
+        let mut hits = RowHits::default();
+        hits.reset(row.len());
+        for (i, p) in planes.iter().enumerate() {
+            p.hit_row(&row, None, i as u32, 1.0 + 1e-9, &mut hits);
+        }
+        for (k, &[x, y]) in row.iter().enumerate() {
+            let v = Vector3::new(x, y, 1.0);
+            let mut want: Option<(usize, Hit)> = None;
+            if x.is_finite() {
+                for (i, p) in planes.iter().enumerate() {
+                    if let Some(h) = p.hit(&v)
+                        && want.is_none_or(|(_, b)| h.depth <= b.depth * (1.0 + 1e-9))
+                    {
+                        want = Some((i, h));
+                    }
+                }
+            }
+            let got = hits.get(k);
+            assert_eq!(got.map(|g| g.0), want.map(|w| w.0), "ray {k}");
+            if let (Some((_, g)), Some((_, w))) = (got, want) {
+                assert_eq!(g.depth.to_bits(), w.depth.to_bits());
+                assert_eq!(g.local, w.local);
+                assert_eq!(g.front, w.front);
+            }
+        }
+    }
+}
