@@ -15,6 +15,8 @@ fn bench(c: &mut Criterion) {
     let sim = SimConfig::default();
     let cfg = DockConfig::default();
     let mut world = World::new(&sim, &Se2::identity()).expect("world");
+    // It measures rendering: every render rasterises.
+    world.set_reuse(false);
     let mut per = Perception::new(
         sim.camera,
         Dictionary::predefined(&sim.dictionary).expect("dictionary"),

@@ -53,6 +53,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let cfg = DockConfig::default();
     let mut world = World::new(&sim, &Se2::identity())?;
+    // It measures rendering: every render rasterises.
+    world.set_reuse(false);
     let mut per = Perception::new(
         sim.camera,
         Dictionary::predefined(&sim.dictionary)?,

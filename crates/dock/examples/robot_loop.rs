@@ -52,6 +52,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             command.w,
             step as u64,
         )?;
+        // Odometry at the exposure lets perception carry the last sighting along: the window
+        // is where the marker must be, and no whole image is searched while it is out of view.
+        perception.predict(&base.odometry, &t_robot_camera);
         let frame = Some(perception.process(&image, now));
         // 2. One controller step with odometry.
         let out = docker.step(&Input {

@@ -24,6 +24,13 @@ pub struct DockConfig {
     pub w_min: f64,
     /// Turn rate while searching, rad/s (default 0.5).
     pub search_rate: f64,
+    /// The search's first leg, rad (default 40°): it turns left this far, then right for a
+    /// full turn. Navigation leaves the dock near straight ahead, so a marker out of view
+    /// lies just beyond the view's edge on one side or the other (within ±62° for the
+    /// simulator's starts and 70° view): a sweep finds it within ~110° of turning, where
+    /// a search in one direction turns ~300° when it starts the wrong way. 0 searches in
+    /// one direction.
+    pub search_sweep: f64,
     /// The whole docking's time limit, s (default 60).
     pub timeout_s: f64,
     /// Give up when the marker is unseen this long where it is needed, s (default 1.0).
@@ -86,6 +93,7 @@ impl Default for DockConfig {
             v_min: 0.005,
             w_min: 0.03,
             search_rate: 0.5,
+            search_sweep: 35f64.to_radians(),
             timeout_s: 60.0,
             lost_timeout_s: 1.0,
             settle_s: 0.3,
@@ -147,6 +155,7 @@ impl DockConfig {
             ("v_min", self.v_min),
             ("w_min", self.w_min),
             ("settle_s", self.settle_s),
+            ("search_sweep", self.search_sweep),
             ("max_blind_m", self.max_blind_m),
             ("latency_s", self.latency_s),
             ("k_alpha", self.k_alpha),

@@ -5,7 +5,13 @@
 //! allowed between frames) is read; otherwise the whole image. [`Perception::roi`] says which
 //! window the next image needs, so a caller with a sensor that can crop (or a simulator that
 //! renders) can provide just that window.
+//!
+//! With odometry ([`Perception::predict`]) the last sighting is carried along with the robot:
+//! the window is where the marker must be now, and while the marker is out of view (turned
+//! away, or beside the view as the robot closes in) no whole image is searched for it, save
+//! a rare check that the prediction is not wrong.
 
+use crate::frames::Se2;
 use nalgebra::Point2;
 use tagtrail_detect::{DetectConfig, Detector};
 use tagtrail_geometry::{CameraModel, Pose};
@@ -41,6 +47,14 @@ impl Roi {
     /// Pixels in the window.
     pub fn area(&self) -> usize {
         self.width * self.height
+    }
+
+    /// Whether `other` lies inside this window.
+    pub fn contains(&self, other: &Roi) -> bool {
+        other.x0 >= self.x0
+            && other.y0 >= self.y0
+            && other.x0 + other.width <= self.x0 + self.width
+            && other.y0 + other.height <= self.y0 + self.height
     }
 
     /// The camera that renders exactly this window of `camera`'s image.
@@ -97,13 +111,19 @@ pub struct PerceptionConfig {
     pub roi_grow: f64,
     /// And at least this many pixels on each side (default 16).
     pub roi_margin_px: usize,
+    /// The growth instead while odometry predicts the corners ([`Perception::predict`]):
+    /// they are then off by its error over one frame, not by the motion (default 0.1).
+    pub predicted_grow: f64,
     /// Images without the marker after which the whole image is searched again (default 2;
     /// each miss before that triples the window's growth).
     pub roi_patience: u32,
-    /// While nothing is tracked, read only every n-th image (default 3): a whole-image
+    /// While nothing is tracked, read only every n-th image (default 5): a whole-image
     /// search costs ~10x a tracked window, and at 10-15 fps a few searches a second find
     /// a marker as fast as the robot can turn to it.
     pub search_every: u32,
+    /// While odometry puts the marker out of view, search the whole image only every n-th
+    /// image (default 12), in case the prediction is wrong.
+    pub unseen_search_every: u32,
 }
 
 impl Default for PerceptionConfig {
@@ -112,8 +132,10 @@ impl Default for PerceptionConfig {
             detect: DetectConfig::default(),
             roi_grow: 0.25,
             roi_margin_px: 16,
+            predicted_grow: 0.1,
             roi_patience: 2,
-            search_every: 3,
+            search_every: 5,
+            unseen_search_every: 12,
         }
     }
 }
@@ -126,9 +148,18 @@ pub struct Perception {
     marker_id: usize,
     marker_side: f64,
     config: PerceptionConfig,
+    /// Corners the window is built around: the last sighting's, or where odometry puts it.
     last: Option<[Point2<f64>; 4]>,
     misses: u32,
     idle: u32,
+    /// Odometry at the next image's capture and `T_robot_camera`, from [`Self::predict`].
+    odometry: Option<(Se2, Pose)>,
+    /// `T_odom_marker` of the last sighting, when odometry was given.
+    anchor: Option<Pose>,
+    /// Odometry puts the marker outside the next image.
+    unseen: bool,
+    /// The window of the last image read.
+    last_roi: Option<Roi>,
 }
 
 impl Perception {
@@ -151,6 +182,23 @@ impl Perception {
                 marker_id,
             ));
         }
+        for (name, v) in [
+            ("roi_grow", config.roi_grow),
+            ("predicted_grow", config.predicted_grow),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(DockError::invalid(name, "finite and >= 0", v));
+            }
+        }
+        for (name, v) in [
+            ("roi_patience", config.roi_patience),
+            ("search_every", config.search_every),
+            ("unseen_search_every", config.unseen_search_every),
+        ] {
+            if v == 0 {
+                return Err(DockError::invalid(name, "at least 1", v));
+            }
+        }
         let detector = Detector::new(config.detect.clone(), vec![dictionary])?;
         Ok(Perception {
             detector,
@@ -161,6 +209,10 @@ impl Perception {
             last: None,
             misses: 0,
             idle: u32::MAX / 2,
+            odometry: None,
+            anchor: None,
+            unseen: false,
+            last_roi: None,
         })
     }
 
@@ -185,26 +237,40 @@ impl Perception {
         // After a miss the window widens (the marker moved more than expected) before the
         // whole image is searched.
         let widen = 1.0 + 2.0 * self.misses as f64;
-        let grow = |extent: f64| {
-            (extent * self.config.roi_grow).max(self.config.roi_margin_px as f64) * widen
+        let fraction = if self.anchor.is_some() && self.odometry.is_some() {
+            self.config.predicted_grow
+        } else {
+            self.config.roi_grow
         };
+        let grow = |extent: f64| (extent * fraction).max(self.config.roi_margin_px as f64) * widen;
         let (gx, gy) = (grow(x1 - x0), grow(y1 - y0));
         let x0 = (x0 - gx).floor().clamp(0.0, w - 1.0);
         let y0 = (y0 - gy).floor().clamp(0.0, h - 1.0);
         let x1 = (x1 + gx).ceil().clamp(x0 + 1.0, w);
         let y1 = (y1 + gy).ceil().clamp(y0 + 1.0, h);
-        Roi {
+        let want = Roi {
             x0: x0 as usize,
             y0: y0 as usize,
             width: (x1 - x0) as usize,
             height: (y1 - y0) as usize,
+        };
+        // A window that still holds the wanted one, and is not much larger, is kept: the
+        // window then stays put while the robot does (a simulator reuses its render).
+        match self.last_roi {
+            Some(r) if r.contains(&want) && r.area() * 4 <= want.area() * 5 => r,
+            _ => want,
         }
     }
 
     /// Whether the next image will be read (always while tracking; every `search_every`-th
     /// while searching). Call [`skip`](Self::skip) for an image that is not read.
     pub fn will_read(&self) -> bool {
-        self.last.is_some() || self.idle + 1 >= self.config.search_every.max(1)
+        let every = if self.unseen {
+            self.config.unseen_search_every
+        } else {
+            self.config.search_every
+        };
+        self.last.is_some() || self.idle + 1 >= every
     }
 
     /// Counts an image that was not read.
@@ -230,6 +296,7 @@ impl Perception {
         capture_time: f64,
     ) -> FrameResult {
         self.idle = 0;
+        self.last_roi = Some(roi);
         let mut result = FrameResult {
             capture_time,
             dock: None,
@@ -258,7 +325,12 @@ impl Perception {
             Some(s) => {
                 self.last = Some(s.corners);
                 self.misses = 0;
+                self.anchor = self
+                    .odometry
+                    .map(|(odom, t_rc)| odom.to_pose(0.0) * t_rc * s.t_camera_marker);
             }
+            // Not finding a marker that odometry puts out of view is no miss.
+            None if self.unseen => {}
             None => {
                 self.misses += 1;
                 if self.misses >= self.config.roi_patience {
@@ -274,6 +346,50 @@ impl Perception {
         self.last = None;
         self.misses = 0;
         self.idle = u32::MAX / 2;
+        self.odometry = None;
+        self.anchor = None;
+        self.unseen = false;
+        self.last_roi = None;
+    }
+
+    /// Gives the odometry `T_odom_robot` at the next image's capture and the camera's mount
+    /// `T_robot_camera`; call it before each image. The last sighting, carried by odometry,
+    /// then says where the marker is: the window is built around its projected corners, and
+    /// when they fall outside the image the whole image is searched only every
+    /// `unseen_search_every`-th image. After `roi_patience` misses in a row the prediction is
+    /// not trusted until the marker is found again (by the whole-image search).
+    pub fn predict(&mut self, t_odom_robot: &Se2, t_robot_camera: &Pose) {
+        self.odometry = Some((*t_odom_robot, *t_robot_camera));
+        self.unseen = false;
+        let Some(anchor) = self.anchor else { return };
+        if self.misses >= self.config.roi_patience {
+            return;
+        }
+        let t_camera_marker = (t_odom_robot.to_pose(0.0) * t_robot_camera).inverse() * anchor;
+        let mut corners = [Point2::origin(); 4];
+        let (w, h) = (self.camera.width as f64, self.camera.height as f64);
+        let mut inside = true;
+        for (c, p) in corners
+            .iter_mut()
+            .zip(tagtrail_pose::marker_object_points(self.marker_side))
+        {
+            // Near the image plane the lens model is meaningless: the marker is not readable.
+            let q = t_camera_marker * p;
+            match self.camera.project(&q).filter(|_| q.z > 0.05) {
+                Some(px) => {
+                    // The detector rejects a marker that leaves the image.
+                    inside &= px.x >= 0.0 && px.x <= w - 1.0 && px.y >= 0.0 && px.y <= h - 1.0;
+                    *c = px;
+                }
+                None => inside = false,
+            }
+        }
+        if inside {
+            self.last = Some(corners);
+        } else {
+            self.last = None;
+            self.unseen = true;
+        }
     }
 
     /// Moves the tracked window for a turn of the robot by `dtheta` radians (left positive)

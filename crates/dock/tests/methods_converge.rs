@@ -129,3 +129,66 @@ fn best_settles_when_the_heading_reads_twice_the_truth_face_on() {
         assert!(head < 0.35f64.to_radians(), "from {start:?}: {head} rad");
     }
 }
+
+#[test]
+fn the_search_sweeps_left_then_turns_right_once_round() {
+    let cfg = DockConfig::default();
+    let mut docker = Docker::new(Method::Best, cfg.clone()).unwrap();
+    let (mut heading, dt) = (0.0f64, 0.05);
+    let (mut highest, mut lowest) = (0.0f64, 0.0f64);
+    for k in 0..4000 {
+        let t = k as f64 * dt;
+        let out = docker.step(&Input {
+            time: t,
+            odometry: Some(Se2::new(0.0, 0.0, heading)),
+            frame: Some(FrameResult {
+                capture_time: t,
+                dock: None,
+                other_ids: vec![],
+            }),
+        });
+        if let Phase::Failed(f) = &out.phase {
+            assert!(
+                matches!(f, tagtrail_dock::Failure::MarkerNotFound { .. }),
+                "{f:?}"
+            );
+            let step = cfg.search_rate * dt;
+            // Left by the sweep first, then right until a full turn from there.
+            assert!((highest - cfg.search_sweep).abs() <= step, "{highest}");
+            let end = cfg.search_sweep - std::f64::consts::TAU;
+            assert!((lowest - end).abs() <= step, "{lowest} vs {end}");
+            return;
+        }
+        assert!(!out.phase.is_final(), "{:?}", out.phase);
+        if out.command.w < 0.0 {
+            assert!(
+                highest >= cfg.search_sweep,
+                "turned right before the sweep's end"
+            );
+        }
+        heading += out.command.w * dt;
+        highest = highest.max(heading);
+        lowest = lowest.min(heading);
+    }
+    panic!("the search never ended");
+}
+
+#[test]
+fn a_marker_beside_the_view_is_found_without_a_turn_round() {
+    // The marker 50° to the left or right: outside the 70° view. A search in one direction
+    // turns ~300° (10 s at 0.5 rad/s) when it starts the wrong way; the sweep finds it on
+    // its first leg, or on the second after about 35 + 35 + 15°.
+    let goal = goal();
+    let mut times = Vec::new();
+    for side in [1.0, -1.0] {
+        let start = Se2::new(0.9, 0.0, std::f64::consts::PI - side * 50f64.to_radians());
+        let (phase, end, t) = dock(Method::Best, start);
+        assert_eq!(phase, Phase::Docked);
+        let err = (end.x - goal.x).hypot(end.y - goal.y);
+        assert!(err < 0.002, "{err}");
+        times.push(t);
+    }
+    let right = DockConfig::default().search_sweep * 2.0 / DockConfig::default().search_rate;
+    assert!(times[1] - times[0] < right + 1.0, "{times:?}");
+    assert!(times[1] - times[0] > right - 1.0, "{times:?}");
+}

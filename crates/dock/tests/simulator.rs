@@ -132,3 +132,118 @@ fn camera_mounted_so_the_marker_leaves_the_view_fails_clearly() {
         assert!(r.time_s < cfg.timeout_s);
     }
 }
+
+#[test]
+fn odometry_carries_the_window_and_spares_searches_while_the_marker_is_out_of_view() {
+    use std::f64::consts::PI;
+    use tagtrail_dock::frames::Se2;
+    use tagtrail_dock::sim::world::World;
+    use tagtrail_dock::{Perception, Roi};
+    let (sim, cfg) = (SimConfig::default(), DockConfig::default());
+    let mut world = World::new(&sim, &Se2::identity()).unwrap();
+    let dictionary = tagtrail_markers::Dictionary::predefined(&sim.dictionary).unwrap();
+    let config = PerceptionConfig::default();
+    let mut per = Perception::new(
+        sim.camera,
+        dictionary,
+        sim.printed_id,
+        sim.marker_side,
+        config.clone(),
+    )
+    .unwrap();
+    let t_robot_camera = cfg.mount.t_robot_camera();
+    let full = Roi::full(&sim.camera);
+    // The odometry frame is the world here: odometry is the truth.
+    let mut look = |per: &mut Perception, robot: Se2, seed: u64| {
+        per.predict(&robot, &t_robot_camera);
+        if !per.will_read() {
+            per.skip();
+            return None;
+        }
+        let roi = per.roi();
+        let img = world
+            .render(&(robot.to_pose(0.0) * t_robot_camera), roi, 0.0, 0.0, seed)
+            .unwrap();
+        Some((roi, per.process_window(&img, roi, 0.0).dock.is_some()))
+    };
+    // 0.7 m out, facing the dock: found in the whole image.
+    let facing = Se2::new(0.7, 0.02, PI + 0.05);
+    assert_eq!(look(&mut per, facing, 1), Some((full, true)));
+    // Turned 60° away, the marker out of the 70° view: only every
+    // `unseen_search_every`-th image is searched, whole.
+    let away = Se2::new(0.7, 0.02, PI + 0.05 + 60f64.to_radians());
+    let reads: Vec<_> = (0..2 * config.unseen_search_every)
+        .filter_map(|k| look(&mut per, away, 2 + k as u64))
+        .collect();
+    assert_eq!(reads, vec![(full, false); 2]);
+    // Back towards it and 0.2 m nearer: the window, from odometry alone, holds the marker.
+    let nearer = Se2::new(0.5, -0.01, PI - 0.1);
+    let (roi, found) = look(&mut per, nearer, 99).unwrap();
+    assert!(found && roi.area() * 10 < full.area(), "{roi:?} {found}");
+}
+
+#[test]
+fn a_standing_robot_reuses_the_render_and_gets_the_same_image() {
+    use tagtrail_dock::Roi;
+    use tagtrail_dock::frames::Se2;
+    use tagtrail_dock::sim::world::World;
+    let (sim, cfg) = (SimConfig::default(), DockConfig::default());
+    let pose = Se2::new(0.5, 0.0, std::f64::consts::PI).to_pose(0.0) * cfg.mount.t_robot_camera();
+    let roi = Roi {
+        x0: 200,
+        y0: 150,
+        width: 180,
+        height: 140,
+    };
+    let mut reusing = World::new(&sim, &Se2::identity()).unwrap();
+    let mut fresh = reusing.clone();
+    fresh.set_reuse(false);
+    for seed in [1, 2, 3] {
+        let a = reusing.render(&pose, roi, 0.0, 0.0, seed).unwrap();
+        let b = fresh.render(&pose, roi, 0.0, 0.0, seed).unwrap();
+        assert_eq!(a, b, "seed {seed}");
+    }
+    // Only the noise differs between frames of a standing robot.
+    let a = reusing.render(&pose, roi, 0.0, 0.0, 4).unwrap();
+    let b = reusing.render(&pose, roi, 0.0, 0.0, 5).unwrap();
+    assert_ne!(a, b);
+}
+
+#[test]
+fn impossible_perception_parameters_are_refused_by_name() {
+    let sim = SimConfig::default();
+    let dictionary = tagtrail_markers::Dictionary::predefined(&sim.dictionary).unwrap();
+    for (config, name) in [
+        (
+            PerceptionConfig {
+                search_every: 0,
+                ..PerceptionConfig::default()
+            },
+            "search_every",
+        ),
+        (
+            PerceptionConfig {
+                predicted_grow: f64::NAN,
+                ..PerceptionConfig::default()
+            },
+            "predicted_grow",
+        ),
+        (
+            PerceptionConfig {
+                unseen_search_every: 0,
+                ..PerceptionConfig::default()
+            },
+            "unseen_search_every",
+        ),
+    ] {
+        let e = tagtrail_dock::Perception::new(
+            sim.camera,
+            dictionary.clone(),
+            sim.printed_id,
+            sim.marker_side,
+            config,
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains(name), "{e}");
+    }
+}

@@ -70,7 +70,10 @@ pub(crate) enum Stage {
     Start,
     Search {
         since: f64,
+        /// Signed turn since the search began, rad (left positive).
         turned: f64,
+        /// On the second leg (turning right).
+        back: bool,
     },
     /// Open loop: turning until the marker is centred.
     Centre,
@@ -195,8 +198,9 @@ impl State {
         }
     }
 
-    /// The shared search: turn in place until a sighting; fails after a full turn. Returns
-    /// `None` when the marker is in sight (the caller moves on).
+    /// The shared search: turn in place until a sighting, left by `search_sweep`, then right
+    /// for a full turn; fails after that. Returns `None` when the marker is in sight (the
+    /// caller moves on).
     pub(crate) fn search(
         &mut self,
         cfg: &DockConfig,
@@ -206,37 +210,45 @@ impl State {
             return None;
         }
         let prev = self.history.iter().rev().nth(1).map(|(_, p)| p.theta);
-        let since = match &mut self.stage {
-            Stage::Search { since, turned } => {
+        let sweep = cfg.search_sweep.min(std::f64::consts::TAU);
+        let (since, back) = match &mut self.stage {
+            Stage::Search {
+                since,
+                turned,
+                back,
+            } => {
                 if let Some(p) = prev {
-                    *turned += wrap(self.odom.theta - p).abs();
+                    *turned += wrap(self.odom.theta - p);
                 }
-                if *turned > std::f64::consts::TAU
-                    || now - *since > std::f64::consts::TAU / cfg.search_rate * 1.5 + 2.0
-                {
+                *back |= *turned >= sweep;
+                let limit_s = (std::f64::consts::TAU + 2.0 * sweep) / cfg.search_rate * 1.5 + 2.0;
+                if (*back && *turned <= sweep - std::f64::consts::TAU) || now - *since > limit_s {
                     return Some(Err(Failure::MarkerNotFound {
                         searched_s: now - *since,
                         other_ids: self.other_ids.clone(),
                     }));
                 }
-                *since
+                (*since, *back)
             }
             _ => {
                 self.stage = Stage::Search {
                     since: now,
                     turned: 0.0,
+                    back: sweep <= 0.0,
                 };
-                now
+                (now, sweep <= 0.0)
             }
         };
         // Stand still for the first settle period: the first frames may simply be late.
         if now - since < cfg.settle_s {
             return Some(Ok(Command::STOP));
         }
-        Some(Ok(Command {
-            v: 0.0,
-            w: cfg.search_rate,
-        }))
+        let w = if back {
+            -cfg.search_rate
+        } else {
+            cfg.search_rate
+        };
+        Some(Ok(Command { v: 0.0, w }))
     }
 
     /// A stationary measurement: settle, then average `n` sightings. `Ok(None)` while it

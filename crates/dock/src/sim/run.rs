@@ -134,13 +134,11 @@ pub fn run_one_observed(
     let (mut frames, mut detected, mut pixels, mut full_frames) = (0u32, 0u32, 0u64, 0u32);
     let mut trajectory = vec![[start.x as f32, start.y as f32]];
     let mut k = 0usize;
-    let mut last_theta = base.odometry.theta;
     let (phase, time_s) = loop {
         let t = k as f64 * dt;
         // 1. The camera exposes (unless the frame is lost on the way).
-        // The window follows the robot's turns (odometry), as a gyro-aided tracker does.
-        perception.predict_turn(crate::frames::wrap(base.odometry.theta - last_theta));
-        last_theta = base.odometry.theta;
+        // The window follows the robot's motion (odometry).
+        perception.predict(&base.odometry, &t_robot_camera);
         let dropped = events.uniform() < sim.drop_rate;
         let read = docker.wants_frame(t) && perception.will_read();
         let mut rendered = None;

@@ -10,8 +10,8 @@ use nalgebra::{Translation3, UnitQuaternion, Vector3};
 use tagtrail_geometry::{CameraModel, Pose, Rng};
 use tagtrail_image::GrayImage;
 use tagtrail_render::{
-    Antialias, Assets, ClutterSpec, Degradations, Fidelity, MarkerTexture, Photometric, Plane,
-    RayGrid, Renderer, Scene, Texture,
+    Antialias, Assets, ClutterSpec, Degradations, Fidelity, FloatImage, MarkerTexture, Photometric,
+    Plane, RayGrid, Renderer, Scene, Texture,
 };
 
 use crate::error::DockError;
@@ -34,6 +34,10 @@ pub struct World {
     exposure_s: f64,
     /// `T_world_marker`.
     pub t_world_marker: Pose,
+    /// The last window's reflectance, with its camera pose: a robot standing still sees
+    /// the same scene again (only the noise is drawn anew), so it is not rasterised twice.
+    last: Option<(Pose, Roi, FloatImage)>,
+    reuse: bool,
 }
 
 impl World {
@@ -132,7 +136,16 @@ impl World {
             photometric: Photometric::default(),
             exposure_s: sim.exposure_s,
             t_world_marker,
+            last: None,
+            reuse: true,
         })
+    }
+
+    /// Whether a render from the last window's pose reuses its reflectance (default true;
+    /// a benchmark of rendering turns it off). Same images either way.
+    pub fn set_reuse(&mut self, reuse: bool) {
+        self.reuse = reuse;
+        self.last = None;
     }
 
     /// Renders window `roi` of the image seen from `t_world_camera` while the robot turns at
@@ -146,9 +159,18 @@ impl World {
         w: f64,
         seed: u64,
     ) -> Result<GrayImage, DockError> {
-        self.renderer.set_camera(roi.camera(&self.camera))?;
-        self.renderer.set_camera_pose(*t_world_camera)?;
-        let (mut signal, _) = self.renderer.render_reflectance();
+        let mut signal = match &self.last {
+            Some((pose, r, img)) if pose == t_world_camera && *r == roi => img.clone(),
+            _ => {
+                self.renderer.set_camera(roi.camera(&self.camera))?;
+                self.renderer.set_camera_pose(*t_world_camera)?;
+                let (img, _) = self.renderer.render_reflectance();
+                if self.reuse {
+                    self.last = Some((*t_world_camera, roi, img.clone()));
+                }
+                img
+            }
+        };
         self.photometric.apply(&mut signal, false);
         // Turning smears horizontally by f·ω·exposure; driving adds a smaller radial smear,
         // approximated along the same line at the marker's typical range (0.5 m).
