@@ -29,7 +29,7 @@ use tagtrail_geometry::CameraModel;
 use crate::buffer::{FloatImage, for_rows};
 use crate::error::RenderError;
 use crate::ray::{CameraPlane, Hit};
-use crate::row_hits::RowHits;
+use crate::row_hits::{PlaneLanes, RowHits, trace_planes};
 use crate::texture::{Prepared, class};
 
 /// Anti-aliasing settings.
@@ -124,6 +124,8 @@ pub(crate) struct Surfaces<'a> {
     /// Per plane, the bounding box `[x0, y0, x1, y1]` of its rectangle on the `z = 1` ray
     /// plane, when all its corners are in front of the camera; rays outside cannot hit it.
     pub ray_boxes: Vec<Option<[f64; 4]>>,
+    /// The planes and boxes four to a group, for tracing single rays.
+    pub lanes: PlaneLanes,
     pub textures: Vec<&'a Prepared>,
     /// Per plane, the reflectance of each class (the image class holds `ink`).
     pub values: Vec<[f32; class::COUNT]>,
@@ -295,23 +297,15 @@ impl GridView<'_> {
 }
 
 impl Surfaces<'_> {
-    /// The nearest plane hit by the ray.
+    /// The nearest plane hit by the ray `v = (x, y, 1)`.
     #[inline]
     pub fn trace(&self, v: &Vector3<f64>) -> Option<(usize, Hit)> {
-        let mut best: Option<(usize, Hit)> = None;
-        for (i, p) in self.planes.iter().enumerate() {
-            if let Some([x0, y0, x1, y1]) = self.ray_boxes[i]
-                && !(v.x >= x0 && v.x <= x1 && v.y >= y0 && v.y <= y1)
-            {
-                continue;
-            }
-            if let Some(h) = p.hit(v)
-                && best.is_none_or(|(_, b)| h.depth <= b.depth * (1.0 + DECAL_EPSILON))
-            {
-                best = Some((i, h));
-            }
+        debug_assert!(v.z == 1.0, "rays are (x, y, 1)");
+        if self.lanes.available() {
+            self.lanes.trace(v.x, v.y, 1.0 + DECAL_EPSILON)
+        } else {
+            trace_planes(&self.planes, &self.ray_boxes, v.x, v.y, 1.0 + DECAL_EPSILON)
         }
-        best
     }
 
     #[inline]

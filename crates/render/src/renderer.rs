@@ -12,6 +12,7 @@ use crate::buffer::FloatImage;
 use crate::error::RenderError;
 use crate::raster::{GridView, RasterStats, RayGrid, Surfaces, rasterize};
 use crate::ray::CameraPlane;
+use crate::row_hits::PlaneLanes;
 use crate::scene::{Scene, Texture, check_pose};
 use crate::texture::{Assets, PlaneMarkers, Prepared, class};
 use crate::truth::{self, PlaneInfo, Truth};
@@ -208,6 +209,7 @@ impl Renderer {
         }
         Surfaces {
             camera: &s.camera,
+            lanes: PlaneLanes::new(&planes, &ray_boxes),
             planes,
             ray_boxes,
             textures: self.prepared.iter().collect(),

@@ -1,8 +1,9 @@
-//! The nearest plane hit by each ray of a lattice row, plane by plane: the rasteriser's
-//! inner loop. Four rays at a time with AVX2 where the CPU has it, else one at a time; both
-//! do the same IEEE operations in the same order (no fused multiply-add), so the hits are
-//! the same bits either way, and the same as [`Surfaces::trace`](crate::raster::Surfaces::trace)
-//! gives ray by ray.
+//! The nearest plane hit by rays, the rasteriser's inner loops: a lattice row plane by plane
+//! (four rays at a time), and single rays against four planes at a time ([`PlaneLanes`]),
+//! with AVX2 where the CPU has it, else one at a time. Every path does the same IEEE
+//! operations in the same order (no fused multiply-add), so the hits are the same bits
+//! either way, and the same as [`Surfaces::trace`](crate::raster::Surfaces::trace)'s plane
+//! loop gives.
 
 use nalgebra::Point2;
 
@@ -114,12 +115,125 @@ impl CameraPlane {
     }
 }
 
+/// The nearest of `planes` hit by the ray `(x, y, 1)`, `ray_boxes` culling as in
+/// [`Surfaces::trace`](crate::raster::Surfaces::trace): a later plane wins within relative
+/// depth `decal`. One plane at a time; the reference for [`PlaneLanes::trace`].
+pub(crate) fn trace_planes(
+    planes: &[CameraPlane],
+    ray_boxes: &[Option<[f64; 4]>],
+    x: f64,
+    y: f64,
+    decal: f64,
+) -> Option<(usize, Hit)> {
+    let v = nalgebra::Vector3::new(x, y, 1.0);
+    let mut best: Option<(usize, Hit)> = None;
+    for (i, p) in planes.iter().enumerate() {
+        if let Some([x0, y0, x1, y1]) = ray_boxes[i]
+            && !(x >= x0 && x <= x1 && y >= y0 && y <= y1)
+        {
+            continue;
+        }
+        if let Some(h) = p.hit(&v)
+            && best.is_none_or(|(_, b)| h.depth <= b.depth * decal)
+        {
+            best = Some((i, h));
+        }
+    }
+    best
+}
+
+/// Fields of a plane, one lane each (see [`PlaneLanes`]).
+const NX: usize = 0;
+const NY: usize = 1;
+const NZ: usize = 2;
+const OFFSET: usize = 3;
+const OX: usize = 4;
+const OY: usize = 5;
+const OZ: usize = 6;
+const EXX: usize = 7;
+const EXY: usize = 8;
+const EXZ: usize = 9;
+const EYX: usize = 10;
+const EYY: usize = 11;
+const EYZ: usize = 12;
+/// The texture rectangle `x0, y0, x1, y1`, then the ray box.
+const RECT: usize = 13;
+const RAY_BOX: usize = 17;
+const FIELDS: usize = 21;
+
+/// Planes four to a group, one per lane, to trace one ray against four planes at once
+/// (probes and supersamples, which are single rays). Lanes past the last plane have a NaN
+/// offset, so they are never hit.
+#[derive(Clone)]
+pub(crate) struct PlaneLanes {
+    groups: Vec<[[f64; 4]; FIELDS]>,
+    avx2: bool,
+}
+
+impl PlaneLanes {
+    /// The lanes of `planes` with their ray boxes (`None`: no culling).
+    pub fn new(planes: &[CameraPlane], ray_boxes: &[Option<[f64; 4]>]) -> Self {
+        let mut groups = Vec::with_capacity(planes.len().div_ceil(4));
+        for (chunk, boxes) in planes.chunks(4).zip(ray_boxes.chunks(4)) {
+            let mut g = [[0.0; 4]; FIELDS];
+            g[OFFSET] = [f64::NAN; 4];
+            for (lane, (p, b)) in chunk.iter().zip(boxes).enumerate() {
+                let values = [
+                    p.normal.x, p.normal.y, p.normal.z, p.offset, p.origin.x, p.origin.y,
+                    p.origin.z, p.ex.x, p.ex.y, p.ex.z, p.ey.x, p.ey.y, p.ey.z,
+                ];
+                for (f, v) in values.into_iter().enumerate() {
+                    g[f][lane] = v;
+                }
+                let b = b.unwrap_or([
+                    f64::NEG_INFINITY,
+                    f64::NEG_INFINITY,
+                    f64::INFINITY,
+                    f64::INFINITY,
+                ]);
+                for k in 0..4 {
+                    g[RECT + k][lane] = p.bounds[k];
+                    g[RAY_BOX + k][lane] = b[k];
+                }
+            }
+            groups.push(g);
+        }
+        #[cfg(target_arch = "x86_64")]
+        let avx2 = std::arch::is_x86_feature_detected!("avx2");
+        #[cfg(not(target_arch = "x86_64"))]
+        let avx2 = false;
+        PlaneLanes { groups, avx2 }
+    }
+
+    /// Whether [`trace`](Self::trace) can run here (else use [`trace_planes`]).
+    pub fn available(&self) -> bool {
+        self.avx2
+    }
+
+    /// [`trace_planes`] for the ray `(x, y, 1)`, four planes at a time; call only when
+    /// [`available`](Self::available).
+    #[inline]
+    pub fn trace(&self, x: f64, y: f64, decal: f64) -> Option<(usize, Hit)> {
+        #[cfg(target_arch = "x86_64")]
+        {
+            assert!(self.avx2);
+            // SAFETY: AVX2 is present (checked when built, asserted above).
+            unsafe { avx2::trace(&self.groups, x, y, decal) }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            let _ = (x, y, decal);
+            unreachable!("PlaneLanes::trace without AVX2")
+        }
+    }
+}
+
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use std::arch::x86_64::*;
 
     use super::RowHits;
-    use crate::ray::CameraPlane;
+    use crate::ray::{CameraPlane, Hit};
 
     /// [`CameraPlane::hit_row`] for the first multiple of four rays; returns how many it did.
     #[target_feature(enable = "avx2")]
@@ -238,6 +352,95 @@ mod avx2 {
         }
         n4
     }
+
+    /// [`super::PlaneLanes::trace`].
+    #[target_feature(enable = "avx2")]
+    pub(super) fn trace(
+        groups: &[[[f64; 4]; super::FIELDS]],
+        x: f64,
+        y: f64,
+        decal: f64,
+    ) -> Option<(usize, Hit)> {
+        use super::*;
+        let (vx, vy) = (_mm256_set1_pd(x), _mm256_set1_pd(y));
+        let (zero, inf) = (_mm256_setzero_pd(), _mm256_set1_pd(f64::INFINITY));
+        let mut best: Option<(usize, Hit)> = None;
+        for (gi, g) in groups.iter().enumerate() {
+            // SAFETY: loads of [f64; 4] arrays.
+            let f = |k: usize| unsafe { _mm256_loadu_pd(g[k].as_ptr()) };
+            let inside_box = _mm256_and_pd(
+                _mm256_and_pd(
+                    _mm256_cmp_pd(vx, f(RAY_BOX), _CMP_GE_OQ),
+                    _mm256_cmp_pd(vx, f(RAY_BOX + 2), _CMP_LE_OQ),
+                ),
+                _mm256_and_pd(
+                    _mm256_cmp_pd(vy, f(RAY_BOX + 1), _CMP_GE_OQ),
+                    _mm256_cmp_pd(vy, f(RAY_BOX + 3), _CMP_LE_OQ),
+                ),
+            );
+            if _mm256_movemask_pd(inside_box) == 0 {
+                continue;
+            }
+            let denom = _mm256_add_pd(
+                _mm256_add_pd(_mm256_mul_pd(f(NX), vx), _mm256_mul_pd(f(NY), vy)),
+                f(NZ),
+            );
+            let depth = _mm256_div_pd(f(OFFSET), denom);
+            let ahead = _mm256_and_pd(
+                _mm256_cmp_pd(depth, zero, _CMP_GT_OQ),
+                _mm256_cmp_pd(depth, inf, _CMP_LT_OQ),
+            );
+            let d0 = _mm256_sub_pd(_mm256_mul_pd(vx, depth), f(OX));
+            let d1 = _mm256_sub_pd(_mm256_mul_pd(vy, depth), f(OY));
+            let d2 = _mm256_sub_pd(depth, f(OZ));
+            let dot = |a: __m256d, b: __m256d, c: __m256d| {
+                _mm256_add_pd(
+                    _mm256_add_pd(_mm256_mul_pd(a, d0), _mm256_mul_pd(b, d1)),
+                    _mm256_mul_pd(c, d2),
+                )
+            };
+            let lx = dot(f(EXX), f(EXY), f(EXZ));
+            let ly = dot(f(EYX), f(EYY), f(EYZ));
+            let on_rect = _mm256_and_pd(
+                _mm256_and_pd(
+                    _mm256_cmp_pd(lx, f(RECT), _CMP_GE_OQ),
+                    _mm256_cmp_pd(lx, f(RECT + 2), _CMP_LE_OQ),
+                ),
+                _mm256_and_pd(
+                    _mm256_cmp_pd(ly, f(RECT + 1), _CMP_GE_OQ),
+                    _mm256_cmp_pd(ly, f(RECT + 3), _CMP_LE_OQ),
+                ),
+            );
+            let bits = _mm256_movemask_pd(_mm256_and_pd(_mm256_and_pd(inside_box, ahead), on_rect));
+            if bits == 0 {
+                continue;
+            }
+            let (mut dv, mut xv, mut yv, mut nv) = ([0.0; 4], [0.0; 4], [0.0; 4], [0.0; 4]);
+            // SAFETY: stores into [f64; 4] arrays.
+            unsafe {
+                _mm256_storeu_pd(dv.as_mut_ptr(), depth);
+                _mm256_storeu_pd(xv.as_mut_ptr(), lx);
+                _mm256_storeu_pd(yv.as_mut_ptr(), ly);
+                _mm256_storeu_pd(nv.as_mut_ptr(), denom);
+            }
+            // In plane order, as the one-plane loop decides.
+            for lane in 0..4 {
+                if bits >> lane & 1 == 1 && best.is_none_or(|(_, b)| dv[lane] <= b.depth * decal) {
+                    let local = nalgebra::Point2::new(xv[lane], yv[lane]);
+                    let front = nv[lane] < 0.0;
+                    best = Some((
+                        4 * gi + lane,
+                        Hit {
+                            depth: dv[lane],
+                            local,
+                            front,
+                        },
+                    ));
+                }
+            }
+        }
+        best
+    }
 }
 
 #[cfg(test)]
@@ -348,6 +551,49 @@ mod tests {
                 assert_eq!(g.local, w.local);
                 assert_eq!(g.front, w.front);
             }
+        }
+    }
+
+    #[test]
+    fn four_planes_at_a_time_trace_the_same_bits_as_one_at_a_time() {
+        let mut rng = Rng::new(5);
+        // Two groups: the four test planes and two more (one lane group half empty).
+        let mut planes = planes();
+        planes.extend(planes.clone().into_iter().take(2));
+        for n in [1, 3, 4, 6] {
+            let planes = &planes[..n];
+            let boxes: Vec<_> = (0..n)
+                .map(|i| (i % 3 == 1).then_some([-0.2, -0.2, 0.2, 0.1]))
+                .collect();
+            let lanes = PlaneLanes::new(planes, &boxes);
+            if !lanes.available() {
+                eprintln!("no AVX2 here: the lane trace is not used, nothing to compare");
+                return;
+            }
+            let mut seen = std::collections::HashSet::new();
+            for [x, y] in rays(&mut rng, 2000) {
+                let want = trace_planes(planes, &boxes, x, y, 1.0 + 1e-9);
+                let got = lanes.trace(x, y, 1.0 + 1e-9);
+                assert_eq!(got.map(|g| g.0), want.map(|w| w.0), "n {n} ray {x} {y}");
+                if let (Some((i, g)), Some((_, w))) = (got, want) {
+                    assert_eq!(g.depth.to_bits(), w.depth.to_bits());
+                    assert_eq!(g.local.x.to_bits(), w.local.x.to_bits());
+                    assert_eq!(g.local.y.to_bits(), w.local.y.to_bits());
+                    assert_eq!(g.front, w.front);
+                    seen.insert(i);
+                }
+            }
+            // Every plane is the nearest somewhere; repeats of the first two (n = 6) win
+            // over them, as later planes at the same depth do.
+            let nearest = match n {
+                4 => 0..4,
+                6 => 2..6,
+                _ => 0..0,
+            };
+            assert!(
+                nearest.clone().all(|i| seen.contains(&i)),
+                "n {n}: {seen:?}"
+            );
         }
     }
 }
