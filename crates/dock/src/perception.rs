@@ -354,9 +354,9 @@ impl Perception {
 
     /// Gives the odometry `T_odom_robot` at the next image's capture and the camera's mount
     /// `T_robot_camera`; call it before each image. The last sighting, carried by odometry,
-    /// then says where the marker is: the window is built around its projected corners, and
-    /// when they fall outside the image the whole image is searched only every
-    /// `unseen_search_every`-th image. After `roi_patience` misses in a row the prediction is
+    /// then says where the marker is: the window is built around its projected corners
+    /// while they are within half `roi_margin_px` of the image, and when they are farther out
+    /// the whole image is searched only every `unseen_search_every`-th image. After `roi_patience` misses in a row the prediction is
     /// not trusted until the marker is found again (by the whole-image search).
     pub fn predict(&mut self, t_odom_robot: &Se2, t_robot_camera: &Pose) {
         self.odometry = Some((*t_odom_robot, *t_robot_camera));
@@ -368,7 +368,14 @@ impl Perception {
         let t_camera_marker = (t_odom_robot.to_pose(0.0) * t_robot_camera).inverse() * anchor;
         let mut corners = [Point2::origin(); 4];
         let (w, h) = (self.camera.width as f64, self.camera.height as f64);
-        let mut inside = true;
+        // The detector rejects a marker that leaves the image, but odometry is off by a few
+        // pixels: a window is read while every corner is within `m` of the image, and a miss
+        // with a corner outside is not held against the prediction.
+        let m = self.config.roi_margin_px as f64 / 2.0;
+        let within = |px: &Point2<f64>, m: f64| {
+            px.x >= -m && px.x <= w - 1.0 + m && px.y >= -m && px.y <= h - 1.0 + m
+        };
+        let (mut near, mut inside) = (true, true);
         for (c, p) in corners
             .iter_mut()
             .zip(tagtrail_pose::marker_object_points(self.marker_side))
@@ -377,19 +384,15 @@ impl Perception {
             let q = t_camera_marker * p;
             match self.camera.project(&q).filter(|_| q.z > 0.05) {
                 Some(px) => {
-                    // The detector rejects a marker that leaves the image.
-                    inside &= px.x >= 0.0 && px.x <= w - 1.0 && px.y >= 0.0 && px.y <= h - 1.0;
+                    near &= within(&px, m);
+                    inside &= within(&px, 0.0);
                     *c = px;
                 }
-                None => inside = false,
+                None => near = false,
             }
         }
-        if inside {
-            self.last = Some(corners);
-        } else {
-            self.last = None;
-            self.unseen = true;
-        }
+        self.unseen = !inside;
+        self.last = near.then_some(corners);
     }
 
     /// Moves the tracked window for a turn of the robot by `dtheta` radians (left positive)
