@@ -232,8 +232,85 @@ impl PlaneLanes {
 mod avx2 {
     use std::arch::x86_64::*;
 
-    use super::RowHits;
-    use crate::ray::{CameraPlane, Hit};
+    use super::*;
+
+    /// Four ray–plane tests in lanes: a plane per lane (or one plane in all four).
+    struct Planes4 {
+        n: [__m256d; 3],
+        offset: __m256d,
+        o: [__m256d; 3],
+        ex: [__m256d; 3],
+        ey: [__m256d; 3],
+        /// The texture rectangle, then the ray box, `[x0, y0, x1, y1]` each.
+        rect: [__m256d; 4],
+        ray_box: [__m256d; 4],
+    }
+
+    /// What four tests found. `hit` is all ones in a lane whose ray lies in the ray box and
+    /// meets the plane ahead on its rectangle.
+    struct Hits4 {
+        hit: __m256d,
+        depth: __m256d,
+        lx: __m256d,
+        ly: __m256d,
+        denom: __m256d,
+    }
+
+    /// All ones in the lanes where `(x, y)` lies in `[b0, b2] × [b1, b3]` (NaN never does).
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn within(x: __m256d, y: __m256d, b: &[__m256d; 4]) -> __m256d {
+        _mm256_and_pd(
+            _mm256_and_pd(
+                _mm256_cmp_pd(x, b[0], _CMP_GE_OQ),
+                _mm256_cmp_pd(x, b[2], _CMP_LE_OQ),
+            ),
+            _mm256_and_pd(
+                _mm256_cmp_pd(y, b[1], _CMP_GE_OQ),
+                _mm256_cmp_pd(y, b[3], _CMP_LE_OQ),
+            ),
+        )
+    }
+
+    /// The tests of rays `(x, y, 1)`, with [`CameraPlane::hit`]'s operations in its order;
+    /// `None` when no lane's ray lies in its ray box.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn hits4(p: &Planes4, x: __m256d, y: __m256d) -> Option<Hits4> {
+        let in_box = within(x, y, &p.ray_box);
+        if _mm256_movemask_pd(in_box) == 0 {
+            return None;
+        }
+        let denom = _mm256_add_pd(
+            _mm256_add_pd(_mm256_mul_pd(p.n[0], x), _mm256_mul_pd(p.n[1], y)),
+            p.n[2],
+        );
+        let depth = _mm256_div_pd(p.offset, denom);
+        let ahead = _mm256_and_pd(
+            _mm256_cmp_pd(depth, _mm256_setzero_pd(), _CMP_GT_OQ),
+            _mm256_cmp_pd(depth, _mm256_set1_pd(f64::INFINITY), _CMP_LT_OQ),
+        );
+        let d = [
+            _mm256_sub_pd(_mm256_mul_pd(x, depth), p.o[0]),
+            _mm256_sub_pd(_mm256_mul_pd(y, depth), p.o[1]),
+            _mm256_sub_pd(depth, p.o[2]),
+        ];
+        let dot = |e: &[__m256d; 3]| {
+            _mm256_add_pd(
+                _mm256_add_pd(_mm256_mul_pd(e[0], d[0]), _mm256_mul_pd(e[1], d[1])),
+                _mm256_mul_pd(e[2], d[2]),
+            )
+        };
+        let (lx, ly) = (dot(&p.ex), dot(&p.ey));
+        let hit = _mm256_and_pd(_mm256_and_pd(in_box, ahead), within(lx, ly, &p.rect));
+        Some(Hits4 {
+            hit,
+            depth,
+            lx,
+            ly,
+            denom,
+        })
+    }
 
     /// [`CameraPlane::hit_row`] for the first multiple of four rays; returns how many it did.
     #[target_feature(enable = "avx2")]
@@ -249,14 +326,18 @@ mod avx2 {
         assert!(best.depth.len() >= n4 && best.local.len() >= n4);
         assert!(best.plane.len() >= n4 && best.front.len() >= n4);
         let s = _mm256_set1_pd;
-        let (bx0, by0, bx1, by1) = (s(bx0), s(by0), s(bx1), s(by1));
         let [x0, y0, x1, y1] = p.bounds;
-        let (x0, y0, x1, y1) = (s(x0), s(y0), s(x1), s(y1));
-        let (nx, ny, nz) = (s(p.normal.x), s(p.normal.y), s(p.normal.z));
-        let (ox, oy, oz) = (s(p.origin.x), s(p.origin.y), s(p.origin.z));
-        let (exx, exy, exz) = (s(p.ex.x), s(p.ex.y), s(p.ex.z));
-        let (eyx, eyy, eyz) = (s(p.ey.x), s(p.ey.y), s(p.ey.z));
-        let (offset, decal, zero, inf) = (s(p.offset), s(decal), s(0.0), s(f64::INFINITY));
+        let (n, o, ex, ey) = (p.normal, p.origin, p.ex, p.ey);
+        let plane = Planes4 {
+            n: [s(n.x), s(n.y), s(n.z)],
+            offset: s(p.offset),
+            o: [s(o.x), s(o.y), s(o.z)],
+            ex: [s(ex.x), s(ex.y), s(ex.z)],
+            ey: [s(ey.x), s(ey.y), s(ey.z)],
+            rect: [s(x0), s(y0), s(x1), s(y1)],
+            ray_box: [s(bx0), s(by0), s(bx1), s(by1)],
+        };
+        let decal = s(decal);
         let mut k = 0;
         while k < n4 {
             // SAFETY: k + 4 <= n4 <= every slice's length (asserted); unaligned loads and
@@ -267,56 +348,13 @@ mod avx2 {
                 // [x0 y0 x1 y1], [x2 y2 x3 y3] → x, y in ray order.
                 let x = _mm256_permute4x64_pd(_mm256_unpacklo_pd(a, b), 0b11_01_10_00);
                 let y = _mm256_permute4x64_pd(_mm256_unpackhi_pd(a, b), 0b11_01_10_00);
-                let inside_box = _mm256_and_pd(
-                    _mm256_and_pd(
-                        _mm256_cmp_pd(x, bx0, _CMP_GE_OQ),
-                        _mm256_cmp_pd(x, bx1, _CMP_LE_OQ),
-                    ),
-                    _mm256_and_pd(
-                        _mm256_cmp_pd(y, by0, _CMP_GE_OQ),
-                        _mm256_cmp_pd(y, by1, _CMP_LE_OQ),
-                    ),
-                );
-                if _mm256_movemask_pd(inside_box) == 0 {
+                let Some(h) = hits4(&plane, x, y) else {
                     k += 4;
                     continue;
-                }
-                let denom = _mm256_add_pd(
-                    _mm256_add_pd(_mm256_mul_pd(nx, x), _mm256_mul_pd(ny, y)),
-                    nz,
-                );
-                let depth = _mm256_div_pd(offset, denom);
-                let ahead = _mm256_and_pd(
-                    _mm256_cmp_pd(depth, zero, _CMP_GT_OQ),
-                    _mm256_cmp_pd(depth, inf, _CMP_LT_OQ),
-                );
-                let d0 = _mm256_sub_pd(_mm256_mul_pd(x, depth), ox);
-                let d1 = _mm256_sub_pd(_mm256_mul_pd(y, depth), oy);
-                let d2 = _mm256_sub_pd(depth, oz);
-                let dot = |a: __m256d, b: __m256d, c: __m256d| {
-                    _mm256_add_pd(
-                        _mm256_add_pd(_mm256_mul_pd(a, d0), _mm256_mul_pd(b, d1)),
-                        _mm256_mul_pd(c, d2),
-                    )
                 };
-                let lx = dot(exx, exy, exz);
-                let ly = dot(eyx, eyy, eyz);
-                let on_rect = _mm256_and_pd(
-                    _mm256_and_pd(
-                        _mm256_cmp_pd(lx, x0, _CMP_GE_OQ),
-                        _mm256_cmp_pd(lx, x1, _CMP_LE_OQ),
-                    ),
-                    _mm256_and_pd(
-                        _mm256_cmp_pd(ly, y0, _CMP_GE_OQ),
-                        _mm256_cmp_pd(ly, y1, _CMP_LE_OQ),
-                    ),
-                );
                 let old = _mm256_loadu_pd(best.depth.as_ptr().add(k));
-                let nearer = _mm256_cmp_pd(depth, _mm256_mul_pd(old, decal), _CMP_LE_OQ);
-                let take = _mm256_and_pd(
-                    _mm256_and_pd(inside_box, ahead),
-                    _mm256_and_pd(on_rect, nearer),
-                );
+                let nearer = _mm256_cmp_pd(h.depth, _mm256_mul_pd(old, decal), _CMP_LE_OQ);
+                let take = _mm256_and_pd(h.hit, nearer);
                 let bits = _mm256_movemask_pd(take);
                 if bits == 0 {
                     k += 4;
@@ -324,12 +362,11 @@ mod avx2 {
                 }
                 _mm256_storeu_pd(
                     best.depth.as_mut_ptr().add(k),
-                    _mm256_blendv_pd(old, depth, take),
+                    _mm256_blendv_pd(old, h.depth, take),
                 );
-                // [lx ly] pairs in ray order, merged with the old ones.
                 // [lx0 ly0 lx2 ly2], [lx1 ly1 lx3 ly3] → rays 0 1, rays 2 3.
-                let lo = _mm256_unpacklo_pd(lx, ly);
-                let hi = _mm256_unpackhi_pd(lx, ly);
+                let lo = _mm256_unpacklo_pd(h.lx, h.ly);
+                let hi = _mm256_unpackhi_pd(h.lx, h.ly);
                 let pairs_lo = _mm256_permute2f128_pd(lo, hi, 0x20);
                 let pairs_hi = _mm256_permute2f128_pd(lo, hi, 0x31);
                 let take_lo = _mm256_permute4x64_pd(take, 0b01_01_00_00);
@@ -340,7 +377,8 @@ mod avx2 {
                     l.add(4),
                     _mm256_blendv_pd(_mm256_loadu_pd(l.add(4)), pairs_hi, take_hi),
                 );
-                let front = _mm256_movemask_pd(_mm256_cmp_pd(denom, zero, _CMP_LT_OQ));
+                let front =
+                    _mm256_movemask_pd(_mm256_cmp_pd(h.denom, _mm256_setzero_pd(), _CMP_LT_OQ));
                 for lane in 0..4 {
                     if bits >> lane & 1 == 1 {
                         *best.plane.get_unchecked_mut(k + lane) = index;
@@ -356,72 +394,39 @@ mod avx2 {
     /// [`super::PlaneLanes::trace`].
     #[target_feature(enable = "avx2")]
     pub(super) fn trace(
-        groups: &[[[f64; 4]; super::FIELDS]],
+        groups: &[[[f64; 4]; FIELDS]],
         x: f64,
         y: f64,
         decal: f64,
     ) -> Option<(usize, Hit)> {
-        use super::*;
         let (vx, vy) = (_mm256_set1_pd(x), _mm256_set1_pd(y));
-        let (zero, inf) = (_mm256_setzero_pd(), _mm256_set1_pd(f64::INFINITY));
         let mut best: Option<(usize, Hit)> = None;
         for (gi, g) in groups.iter().enumerate() {
             // SAFETY: loads of [f64; 4] arrays.
             let f = |k: usize| unsafe { _mm256_loadu_pd(g[k].as_ptr()) };
-            let inside_box = _mm256_and_pd(
-                _mm256_and_pd(
-                    _mm256_cmp_pd(vx, f(RAY_BOX), _CMP_GE_OQ),
-                    _mm256_cmp_pd(vx, f(RAY_BOX + 2), _CMP_LE_OQ),
-                ),
-                _mm256_and_pd(
-                    _mm256_cmp_pd(vy, f(RAY_BOX + 1), _CMP_GE_OQ),
-                    _mm256_cmp_pd(vy, f(RAY_BOX + 3), _CMP_LE_OQ),
-                ),
-            );
-            if _mm256_movemask_pd(inside_box) == 0 {
-                continue;
-            }
-            let denom = _mm256_add_pd(
-                _mm256_add_pd(_mm256_mul_pd(f(NX), vx), _mm256_mul_pd(f(NY), vy)),
-                f(NZ),
-            );
-            let depth = _mm256_div_pd(f(OFFSET), denom);
-            let ahead = _mm256_and_pd(
-                _mm256_cmp_pd(depth, zero, _CMP_GT_OQ),
-                _mm256_cmp_pd(depth, inf, _CMP_LT_OQ),
-            );
-            let d0 = _mm256_sub_pd(_mm256_mul_pd(vx, depth), f(OX));
-            let d1 = _mm256_sub_pd(_mm256_mul_pd(vy, depth), f(OY));
-            let d2 = _mm256_sub_pd(depth, f(OZ));
-            let dot = |a: __m256d, b: __m256d, c: __m256d| {
-                _mm256_add_pd(
-                    _mm256_add_pd(_mm256_mul_pd(a, d0), _mm256_mul_pd(b, d1)),
-                    _mm256_mul_pd(c, d2),
-                )
+            let planes = Planes4 {
+                n: [f(NX), f(NY), f(NZ)],
+                offset: f(OFFSET),
+                o: [f(OX), f(OY), f(OZ)],
+                ex: [f(EXX), f(EXY), f(EXZ)],
+                ey: [f(EYX), f(EYY), f(EYZ)],
+                rect: [f(RECT), f(RECT + 1), f(RECT + 2), f(RECT + 3)],
+                ray_box: [f(RAY_BOX), f(RAY_BOX + 1), f(RAY_BOX + 2), f(RAY_BOX + 3)],
             };
-            let lx = dot(f(EXX), f(EXY), f(EXZ));
-            let ly = dot(f(EYX), f(EYY), f(EYZ));
-            let on_rect = _mm256_and_pd(
-                _mm256_and_pd(
-                    _mm256_cmp_pd(lx, f(RECT), _CMP_GE_OQ),
-                    _mm256_cmp_pd(lx, f(RECT + 2), _CMP_LE_OQ),
-                ),
-                _mm256_and_pd(
-                    _mm256_cmp_pd(ly, f(RECT + 1), _CMP_GE_OQ),
-                    _mm256_cmp_pd(ly, f(RECT + 3), _CMP_LE_OQ),
-                ),
-            );
-            let bits = _mm256_movemask_pd(_mm256_and_pd(_mm256_and_pd(inside_box, ahead), on_rect));
+            let Some(h) = hits4(&planes, vx, vy) else {
+                continue;
+            };
+            let bits = _mm256_movemask_pd(h.hit);
             if bits == 0 {
                 continue;
             }
             let (mut dv, mut xv, mut yv, mut nv) = ([0.0; 4], [0.0; 4], [0.0; 4], [0.0; 4]);
             // SAFETY: stores into [f64; 4] arrays.
             unsafe {
-                _mm256_storeu_pd(dv.as_mut_ptr(), depth);
-                _mm256_storeu_pd(xv.as_mut_ptr(), lx);
-                _mm256_storeu_pd(yv.as_mut_ptr(), ly);
-                _mm256_storeu_pd(nv.as_mut_ptr(), denom);
+                _mm256_storeu_pd(dv.as_mut_ptr(), h.depth);
+                _mm256_storeu_pd(xv.as_mut_ptr(), h.lx);
+                _mm256_storeu_pd(yv.as_mut_ptr(), h.ly);
+                _mm256_storeu_pd(nv.as_mut_ptr(), h.denom);
             }
             // In plane order, as the one-plane loop decides.
             for lane in 0..4 {
