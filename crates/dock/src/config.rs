@@ -24,12 +24,12 @@ pub struct DockConfig {
     pub w_min: f64,
     /// Turn rate while searching, rad/s (default 0.5).
     pub search_rate: f64,
-    /// The search's first leg, rad (default 40°): it turns left this far, then right for a
+    /// The search's first leg, rad (default 35°): it turns left this far, then right for a
     /// full turn. Navigation leaves the dock near straight ahead, so a marker out of view
     /// lies just beyond the view's edge on one side or the other (within ±62° for the
-    /// simulator's starts and 70° view): a sweep finds it within ~110° of turning, where
+    /// simulator's starts and 70° view): a sweep finds it within ~100° of turning, where
     /// a search in one direction turns ~300° when it starts the wrong way. 0 searches in
-    /// one direction.
+    /// one direction (right).
     pub search_sweep: f64,
     /// The whole docking's time limit, s (default 60).
     pub timeout_s: f64,

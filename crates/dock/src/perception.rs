@@ -11,7 +11,6 @@
 //! away, or beside the view as the robot closes in) no whole image is searched for it, save
 //! a rare check that the prediction is not wrong.
 
-use crate::frames::Se2;
 use nalgebra::Point2;
 use tagtrail_detect::{DetectConfig, Detector};
 use tagtrail_geometry::{CameraModel, Pose};
@@ -19,6 +18,7 @@ use tagtrail_image::GrayImage;
 use tagtrail_markers::Dictionary;
 
 use crate::error::DockError;
+use crate::frames::Se2;
 
 /// A rectangle of pixels `[x0, x0 + width) × [y0, y0 + height)`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -237,7 +237,8 @@ impl Perception {
         // After a miss the window widens (the marker moved more than expected) before the
         // whole image is searched.
         let widen = 1.0 + 2.0 * self.misses as f64;
-        let fraction = if self.anchor.is_some() && self.odometry.is_some() {
+        // An anchor exists only where odometry was given.
+        let fraction = if self.anchor.is_some() {
             self.config.predicted_grow
         } else {
             self.config.roi_grow
@@ -355,9 +356,11 @@ impl Perception {
     /// Gives the odometry `T_odom_robot` at the next image's capture and the camera's mount
     /// `T_robot_camera`; call it before each image. The last sighting, carried by odometry,
     /// then says where the marker is: the window is built around its projected corners
-    /// while they are within half `roi_margin_px` of the image, and when they are farther out
-    /// the whole image is searched only every `unseen_search_every`-th image. After `roi_patience` misses in a row the prediction is
-    /// not trusted until the marker is found again (by the whole-image search).
+    /// while they are within half `roi_margin_px` of the image, and when they are farther
+    /// out the whole image is searched only every `unseen_search_every`-th image. After
+    /// `roi_patience` misses in a row (a miss with a predicted corner outside the image does
+    /// not count) the prediction is not trusted until the marker is found again (by the
+    /// whole-image search).
     pub fn predict(&mut self, t_odom_robot: &Se2, t_robot_camera: &Pose) {
         self.odometry = Some((*t_odom_robot, *t_robot_camera));
         self.unseen = false;
