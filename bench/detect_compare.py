@@ -10,6 +10,8 @@ import time
 import cv2
 import numpy as np
 
+import readable_bound
+
 MATCH_PX = 3.0  # a detection matches a truth marker of the same dict/id within this mean corner distance
 
 
@@ -174,8 +176,15 @@ def main():
             rows.append((label, evaluate(sub, found), np.median(lo_ms), lo_all[3]))
         for det, m, t1, ta in rows:
             print(f"{name:<14} {det:<9} {m['recall']:>7.3f} {m['fp']:>4d} {m['rmse']:>6.3f} {m['median']:>7.3f} {m['p95']:>6.3f} {t1:>8.2f} {ta:>8.2f}")
+        b = readable_bound.bounds(set_dir, truth)
+        if b["markers"]:
+            n = b["markers"]
+            print(f"{name:<14} {'readable':<9} {b['capacity'] / n:>7.3f}   (true corners: strict {b['strict'] / n:.3f}, "
+                  f"within capacity {b['capacity'] / n:.3f}, max likelihood {b['likelihood'] / n:.3f})")
         ratios.append((name, rows[0][2] / rows[1][2], rows[0][3] / rows[1][3]))
     print("locus* = locus-tag on the images of the dictionaries it supports (not DICT_ARUCO_ORIGINAL)")
+    print("readable = recall bound: markers whose cells read right with their true corners "
+          "(bench/readable_bound.py)")
     print()
     print("time ratio tagtrail/OpenCV (lower is better):")
     for name, r1, ra in ratios:

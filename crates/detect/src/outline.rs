@@ -24,9 +24,10 @@ type Params = SVector<f64, N>;
 
 /// Markers whose shortest side is at least this (px), or whose longest side is, have enough
 /// pixels along their sides for the per-side fits; the joint fit is for the small ones (and
-/// its pixel loop stays a few thousand pixels).
-const MAX_SIDE_PX: f64 = 60.0;
-const MAX_LONG_PX: f64 = 120.0;
+/// its pixel loop stays a few thousand pixels). 60 and 120 px bought clean 1080p RMSE 0.026 px
+/// instead of 0.028 for 7% of detection's instructions.
+const MAX_SIDE_PX: f64 = 40.0;
+const MAX_LONG_PX: f64 = 80.0;
 
 /// Largest blur (in cells across the side) the outline model is trusted with.
 const SIGMA_CELLS: f64 = 0.33;

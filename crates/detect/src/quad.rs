@@ -2,7 +2,6 @@
 //! shape filters. Corners come out clockwise on screen (y down), starting anywhere.
 
 use nalgebra::Point2;
-use tagtrail_geometry::segment::segment_distance;
 
 use crate::config::QuadConfig;
 
@@ -15,17 +14,8 @@ pub fn approx_closed(contour: &[Point2<f64>], eps: f64) -> Vec<usize> {
     }
     // Split at the point farthest from the first, and at the point farthest from that one:
     // both are surely vertices of the simplified polygon.
-    let far = |from: usize| -> usize {
-        (0..n)
-            .max_by(|&a, &b| {
-                (contour[a] - contour[from])
-                    .norm_squared()
-                    .total_cmp(&(contour[b] - contour[from]).norm_squared())
-            })
-            .unwrap_or(0)
-    };
-    let a = far(0);
-    let b = far(a);
+    let a = farthest(contour, 0);
+    let b = farthest(contour, a);
     let (i0, i1) = if a < b { (a, b) } else { (b, a) };
     let mut keep = vec![i0];
     simplify(contour, i0, i1, eps, &mut keep);
@@ -39,14 +29,23 @@ fn simplify(c: &[Point2<f64>], a: usize, b: usize, eps: f64, keep: &mut Vec<usiz
     if b <= a + 1 {
         return;
     }
-    let (mut best, mut dmax) = (a, 0.0);
-    for i in a + 1..b {
-        let d = line_distance(c[i], c[a], c[b]);
-        if d > dmax {
-            dmax = d;
+    // The chord's length is the same for every point: compare the cross products, and scale
+    // only the largest (no root and division per point).
+    let ab = c[b] - c[a];
+    let len = ab.norm();
+    let (mut best, mut cmax) = (a, 0.0);
+    for (i, p) in c.iter().enumerate().take(b).skip(a + 1) {
+        let d = if len < 1e-12 {
+            (p - c[a]).norm()
+        } else {
+            (ab.x * (p.y - c[a].y) - ab.y * (p.x - c[a].x)).abs()
+        };
+        if d > cmax {
+            cmax = d;
             best = i;
         }
     }
+    let dmax = if len < 1e-12 { cmax } else { cmax / len };
     if dmax > eps {
         simplify(c, a, best, eps, keep);
         keep.push(best);
@@ -63,13 +62,18 @@ fn simplify_wrap(c: &[Point2<f64>], a: usize, b: usize, eps: f64, keep: &mut Vec
     keep.extend(sub.into_iter().map(|k| (a + k) % n));
 }
 
-fn line_distance(p: Point2<f64>, a: Point2<f64>, b: Point2<f64>) -> f64 {
-    let ab = b - a;
-    let len = ab.norm();
-    if len < 1e-12 {
-        return (p - a).norm();
+/// The index of the point of `c` farthest from `c[from]` (the last of equals).
+fn farthest(c: &[Point2<f64>], from: usize) -> usize {
+    let o = c[from];
+    let (mut best, mut dmax) = (0, f64::MIN);
+    for (i, p) in c.iter().enumerate() {
+        let d = (p - o).norm_squared();
+        if d >= dmax {
+            dmax = d;
+            best = i;
+        }
     }
-    (ab.x * (p.y - a.y) - ab.y * (p.x - a.x)).abs() / len
+    best
 }
 
 /// The quad of four extreme contour points: the farthest pair, then on each of the two
@@ -80,22 +84,27 @@ fn extreme_quad(c: &[Point2<f64>], tol: f64) -> Option<Vec<usize>> {
     if n < 8 {
         return None;
     }
-    let far = |from: usize| -> usize {
-        (0..n)
-            .max_by(|&a, &b| {
-                (c[a] - c[from])
-                    .norm_squared()
-                    .total_cmp(&(c[b] - c[from]).norm_squared())
-            })
-            .unwrap_or(0)
-    };
-    let a = far(0);
-    let b = far(a);
+    let a = farthest(c, 0);
+    let b = farthest(c, a);
     let (i0, i1) = if a < b { (a, b) } else { (b, a) };
+    // Farthest from the chord: the largest cross product (the last of equals), as the
+    // chord's length is common to all.
+    let (o, ab) = (c[i0], c[i1] - c[i0]);
     let farthest_on = |range: &mut dyn Iterator<Item = usize>| -> Option<usize> {
-        range.max_by(|&x, &y| {
-            line_distance(c[x], c[i0], c[i1]).total_cmp(&line_distance(c[y], c[i0], c[i1]))
-        })
+        let mut best = None;
+        let mut dmax = f64::MIN;
+        for i in range {
+            let d = if ab.norm_squared() < 1e-24 {
+                (c[i] - o).norm()
+            } else {
+                (ab.x * (c[i].y - o.y) - ab.y * (c[i].x - o.x)).abs()
+            };
+            if d >= dmax {
+                dmax = d;
+                best = Some(i);
+            }
+        }
+        best
     };
     let j = farthest_on(&mut (i0 + 1..i1))?;
     let k = farthest_on(&mut (i1 + 1..n).chain(0..i0))?;
@@ -169,11 +178,26 @@ fn intersect(
 
 /// Every contour point within `tol` of one of the quad's sides.
 fn near_quad(c: &[Point2<f64>], q: &[Point2<f64>; 4], tol: f64) -> bool {
+    // Squared distances to each side, the side's terms computed once: most contour points
+    // are near the first side tried (their own).
+    let sides: [(Point2<f64>, nalgebra::Vector2<f64>, f64); 4] = std::array::from_fn(|s| {
+        let d = q[(s + 1) % 4] - q[s];
+        let l2 = d.norm_squared();
+        (q[s], d, if l2 > 0.0 { 1.0 / l2 } else { 0.0 })
+    });
+    let tol2 = tol * tol;
+    let mut last = 0;
     c.iter().all(|p| {
-        (0..4)
-            .map(|s| segment_distance(*p, q[s], q[(s + 1) % 4]))
-            .fold(f64::MAX, f64::min)
-            <= tol
+        (0..4).any(|k| {
+            let s = (last + k) % 4;
+            let (a, d, inv) = sides[s];
+            let t = ((p - a).dot(&d) * inv).clamp(0.0, 1.0);
+            let near = (a + d * t - p).norm_squared() <= tol2;
+            if near {
+                last = s;
+            }
+            near
+        })
     })
 }
 

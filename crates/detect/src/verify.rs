@@ -60,8 +60,10 @@ impl PatternCheck {
 const MIN_WRONG_PIXELS: usize = 4;
 /// Fraction of judged pixels allowed to be wrong.
 const MAX_WRONG_FRACTION: f64 = 0.002;
-/// Pixels of the quad's bounding box judged at most (about; see [`check_pattern`]).
-const PATTERN_PIXELS: f64 = 8000.0;
+/// Pixels of the quad's bounding box judged at most (about; see [`check_pattern`]). 8000
+/// rejected the same look-alikes of the suite and the held-out clutter, for 8% more of
+/// detection's instructions.
+const PATTERN_PIXELS: f64 = 2000.0;
 
 /// Fraction of one side's quiet-zone pixels allowed to read as the border: a finger, a cable
 /// or the next marker's print may reach into the zone a little.
@@ -435,7 +437,9 @@ mod tests {
     fn a_true_marker_has_no_wrong_pixel() {
         let (img, quad) = page(20);
         let c = check_pattern(&img, &quad, 6).unwrap();
-        assert!(c.judged > 6000, "{c:?}");
+        // A 120 px marker is judged on every second pixel of every second row (3721
+        // lattice points), of which the edge guards leave most.
+        assert!(c.judged as f64 > 0.6 * PATTERN_PIXELS, "{c:?}");
         assert_eq!(c.wrong, 0);
         assert!(!c.contradicts());
     }
