@@ -63,7 +63,9 @@ pub struct DockConfig {
     pub curvature_near: f64,
     /// Curvature: final heading tolerance, rad (default 1°).
     pub curvature_heading_tolerance: f64,
-    /// Best: stop approaching and start aligning within this distance, m (default 12 mm).
+    /// Best: stop approaching and start aligning within this distance, m (default 60 mm: the
+    /// polar law's last centimetres crawl at `k_rho`·ρ and were a third of a docking's images,
+    /// where one turn · drive · turn round covers them blind).
     pub align_radius: f64,
     /// Best: docked when the measured goal is this close, m (default 4 mm; each correction
     /// round costs seconds of turning, and the residual after one round is ~1-2 mm) ...
@@ -108,7 +110,7 @@ impl Default for DockConfig {
             turn_tolerance: 0.15f64.to_radians(),
             curvature_near: 0.008,
             curvature_heading_tolerance: 1.0f64.to_radians(),
-            align_radius: 0.012,
+            align_radius: 0.06,
             align_position_tolerance: 0.004,
             align_heading_tolerance: 0.5f64.to_radians(),
             align_attempts: 6,

@@ -51,6 +51,9 @@ const GAIN_MAX_TURNED: f64 = 5.0 * PI / 180.0;
 /// Within this measured heading the marker is seen nearly face on and the heading's
 /// reading departs from the truth by a gain (twice it within ±0.6° in the simulator), rad.
 const FACE_ON: f64 = 2.0 * PI / 180.0;
+/// Within this measured distance a heading out of tolerance but near face on is corrected
+/// alone first, m: nearer, its error is most of what moves the measured position.
+const HEADING_FIRST_RADIUS: f64 = 0.012;
 /// Gains outside this range are taken for noise (a gain near 0 would turn without bound).
 const GAIN_RANGE: std::ops::RangeInclusive<f64> = 0.5..=3.0;
 
@@ -197,7 +200,7 @@ pub fn step(cfg: &DockConfig, mut s: State, input: &Input) -> (State, Output) {
                 // Near face on, the measured heading's error moves the measured position too
                 // (the goal lies `standoff` out along the normal): settle the heading alone
                 // first, which also measures its gain on a clean turn.
-                let heading_first = goal.distance() < cfg.align_radius
+                let heading_first = goal.distance() < HEADING_FIRST_RADIUS
                     && (cfg.align_heading_tolerance..FACE_ON).contains(&goal.theta.abs());
                 let mut plan = if heading_first {
                     Plan::new(vec![Primitive::Turn(goal.theta)])
