@@ -36,7 +36,19 @@ impl EdgeSamples {
         self.n = 0;
     }
 
-    /// A pixel at integer coordinates (exact in f32 below 2²⁴) and its value.
+    /// Room for `n` more samples (and the lane padding) without reallocating: a band's
+    /// pixels pushed one by one into empty vectors cost a dozen reallocations per fit.
+    pub(crate) fn reserve(&mut self, n: usize) {
+        let n = n + LANES;
+        self.x.reserve(n);
+        self.y.reserve(n);
+        self.v.reserve(n);
+        self.w.reserve(n);
+    }
+
+    /// A pixel at integer coordinates (exact in f32 below 2²⁴) and its value. Inlined: it
+    /// is called for every band pixel of every edge fit.
+    #[inline]
     pub(crate) fn push(&mut self, p: Point2<f64>, v: f64) {
         self.x.push(p.x as f32);
         self.y.push(p.y as f32);

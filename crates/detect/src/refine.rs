@@ -305,6 +305,7 @@ fn band_pixels(
     let per_line = ((r_in + r_out) / nv.abs().max(0.3)).ceil() as usize + 2;
     let stride = (lines * per_line / MAX_EDGE_SAMPLES).max(1);
     out.clear();
+    out.reserve(lines.div_ceil(stride) * per_line);
     let lo_u = u_start.ceil().max(0.0) as usize;
     let hi_u = (u_end.floor().max(-1.0) as isize).min(w_u as isize - 1);
     let mut u = lo_u as isize;
