@@ -39,26 +39,76 @@ impl BoxSums {
             return;
         }
         let mut line = vec![0u8; pw];
+        let mut next = vec![0u32; stride];
+        #[cfg(target_arch = "x86_64")]
+        let avx2 = std::arch::is_x86_feature_detected!("avx2");
         for py in 0..ph {
             let row = img.row(py.saturating_sub(pad).min(h - 1));
             line[..pad].fill(row[0]);
             line[pad..pad + w].copy_from_slice(&row[..w]);
             line[pad + w..].fill(row[w - 1]);
-            // The row's prefix sums (serial) appended, then the row above added (lane-wise)
-            // in place: no row buffer to copy.
-            let mut acc = 0u32;
-            self.sums.push(0);
-            self.sums.extend(line.iter().map(|&v| {
-                acc = acc.wrapping_add(v as u32);
-                acc
-            }));
-            let (done, cur) = self.sums.split_at_mut((py + 1) * stride);
-            let prev = &done[py * stride..];
-            for (o, &p) in cur.iter_mut().zip(prev) {
-                *o = o.wrapping_add(p);
+            let prev = &self.sums[py * stride..(py + 1) * stride];
+            #[cfg(target_arch = "x86_64")]
+            if avx2 {
+                // SAFETY: the CPU supports AVX2, checked above.
+                unsafe { row_sums_avx2(&line, prev, &mut next) };
+                self.sums.extend_from_slice(&next);
+                continue;
             }
+            row_sums(&line, prev, &mut next, 0);
+            self.sums.extend_from_slice(&next);
         }
     }
+}
+
+/// One row of the integral image: `out[0] = prev[0]`, `out[i + 1] = prev[i + 1] + Σ line[..=i]`
+/// (wrapping, as every sum of the table), from `line[from..]` on (`out[..=from]` already
+/// set: the lane-wise version leaves the last few pixels to this).
+#[inline(always)]
+fn row_sums(line: &[u8], prev: &[u32], out: &mut [u32], from: usize) {
+    if from == 0 {
+        out[0] = prev[0];
+    }
+    let mut acc = out[from].wrapping_sub(prev[from]);
+    for i in from..line.len() {
+        acc = acc.wrapping_add(line[i] as u32);
+        out[i + 1] = acc.wrapping_add(prev[i + 1]);
+    }
+}
+
+/// [`row_sums`] eight pixels at a time: the prefix sum of eight widened pixels in three
+/// shifted adds (two within each 128-bit half, one across), plus the running total and the
+/// row above. Integer sums, so the same values as the serial loop.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn row_sums_avx2(line: &[u8], prev: &[u32], out: &mut [u32]) {
+    use std::arch::x86_64::*;
+    let n = line.len();
+    assert!(prev.len() == n + 1 && out.len() == n + 1);
+    out[0] = prev[0];
+    let mut carry = _mm256_setzero_si256();
+    let last = _mm256_set1_epi32(7);
+    let mut i = 0;
+    while i + 8 <= n {
+        // SAFETY: i + 8 <= n bytes of `line`; i + 1 + 8 <= n + 1 words of `prev` and `out`.
+        unsafe {
+            let px = _mm_loadl_epi64(line.as_ptr().add(i) as *const __m128i);
+            let mut x = _mm256_cvtepu8_epi32(px);
+            x = _mm256_add_epi32(x, _mm256_slli_si256::<4>(x));
+            x = _mm256_add_epi32(x, _mm256_slli_si256::<8>(x));
+            // The low half's total into every lane of the high half.
+            let low = _mm256_shuffle_epi32::<0xFF>(_mm256_permute2x128_si256::<0x08>(x, x));
+            x = _mm256_add_epi32(_mm256_add_epi32(x, low), carry);
+            carry = _mm256_permutevar8x32_epi32(x, last);
+            let p = _mm256_loadu_si256(prev.as_ptr().add(i + 1) as *const __m256i);
+            _mm256_storeu_si256(
+                out.as_mut_ptr().add(i + 1) as *mut __m256i,
+                _mm256_add_epi32(x, p),
+            );
+        }
+        i += 8;
+    }
+    row_sums(line, prev, out, i);
 }
 
 /// Marks pixels darker (or, with `bright`, brighter) than the mean of their `window`² box by
@@ -240,6 +290,29 @@ mod tests {
             1,
             "white next to the dark square is bright"
         );
+    }
+
+    #[test]
+    fn lane_wise_row_sums_equal_the_serial_ones() {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            let mut state = 7u32;
+            for n in [0usize, 1, 7, 8, 9, 16, 61, 1000] {
+                let line: Vec<u8> = (0..n)
+                    .map(|_| {
+                        state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                        (state >> 24) as u8
+                    })
+                    .collect();
+                // Near u32::MAX, so the sums wrap as the table's do on huge images.
+                let prev: Vec<u32> = (0..=n as u32).map(|i| u32::MAX - 300 + 97 * i).collect();
+                let (mut serial, mut lanes) = (vec![0u32; n + 1], vec![0u32; n + 1]);
+                row_sums(&line, &prev, &mut serial, 0);
+                // SAFETY: AVX2 checked above.
+                unsafe { row_sums_avx2(&line, &prev, &mut lanes) };
+                assert_eq!(serial, lanes, "{n} pixels");
+            }
+        }
     }
 
     #[test]
