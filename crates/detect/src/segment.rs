@@ -49,6 +49,95 @@ pub struct SegmentBuffers {
 /// Eight mask bytes of 1: a word inside a run.
 const ALL_MARKED: u64 = 0x0101_0101_0101_0101;
 
+/// The runs of marked (non-zero) pixels of `row` from `x` on, `open` the start of a run that
+/// began before `x`.
+fn row_runs(row: &[u8], y: u32, mut x: usize, open: Option<usize>, runs: &mut Vec<Run>) {
+    let width = row.len();
+    if let Some(x0) = open {
+        while x < width && row[x] != 0 {
+            x += 1;
+        }
+        runs.push(Run {
+            y,
+            x0: x0 as u32,
+            x1: x as u32,
+        });
+    }
+    // Words of eight pixels that are all unmarked outside a run, or all marked inside
+    // one, are skipped whole: most of a mask is one or the other.
+    let word = |x: usize| -> Option<u64> {
+        row.get(x..x + 8)
+            .map(|b| u64::from_le_bytes(b.try_into().expect("eight bytes")))
+    };
+    while x < width {
+        if word(x) == Some(0) {
+            x += 8;
+            continue;
+        }
+        if row[x] != 0 {
+            let x0 = x;
+            while word(x) == Some(ALL_MARKED) {
+                x += 8;
+            }
+            while x < width && row[x] != 0 {
+                x += 1;
+            }
+            runs.push(Run {
+                y,
+                x0: x0 as u32,
+                x1: x as u32,
+            });
+        } else {
+            x += 1;
+        }
+    }
+}
+
+/// [`row_runs`] 32 pixels at a time: a bit per pixel (`movemask`), and the runs' ends found
+/// by counting trailing zeros, so a block costs a few instructions per run in it, not per
+/// pixel. The same runs as the scalar scan (tested).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn row_runs_avx2(row: &[u8], y: u32, runs: &mut Vec<Run>) {
+    use std::arch::x86_64::*;
+    let from = |pos: u32| if pos >= 32 { 0 } else { u32::MAX << pos };
+    let mut open: Option<usize> = None;
+    let mut x = 0;
+    while x + 32 <= row.len() {
+        // SAFETY: x + 32 <= row.len().
+        let v = unsafe { _mm256_loadu_si256(row.as_ptr().add(x) as *const __m256i) };
+        let marked = !(_mm256_movemask_epi8(_mm256_cmpeq_epi8(v, _mm256_setzero_si256())) as u32);
+        let mut pos = 0;
+        loop {
+            match open {
+                Some(x0) => {
+                    let ends = !marked & from(pos);
+                    if ends == 0 {
+                        break;
+                    }
+                    pos = ends.trailing_zeros();
+                    runs.push(Run {
+                        y,
+                        x0: x0 as u32,
+                        x1: (x + pos as usize) as u32,
+                    });
+                    open = None;
+                }
+                None => {
+                    let starts = marked & from(pos);
+                    if starts == 0 {
+                        break;
+                    }
+                    pos = starts.trailing_zeros();
+                    open = Some(x + pos as usize);
+                }
+            }
+        }
+        x += 32;
+    }
+    row_runs(row, y, x, open, runs);
+}
+
 /// Components of `mask` (1 = marked) whose bounding box side lies in `[min_side, max_side]`.
 pub fn components(
     mask: &[u8],
@@ -66,38 +155,18 @@ pub fn components(
     } = buf;
     runs.clear();
     row_start.clear();
+    #[cfg(target_arch = "x86_64")]
+    let avx2 = std::arch::is_x86_feature_detected!("avx2");
     for y in 0..height {
         row_start.push(runs.len());
         let row = &mask[y * width..(y + 1) * width];
-        let mut x = 0;
-        // Words of eight pixels that are all unmarked outside a run, or all marked inside
-        // one, are skipped whole: most of a mask is one or the other.
-        let word = |x: usize| -> Option<u64> {
-            row.get(x..x + 8)
-                .map(|b| u64::from_le_bytes(b.try_into().expect("eight bytes")))
-        };
-        while x < width {
-            if word(x) == Some(0) {
-                x += 8;
-                continue;
-            }
-            if row[x] != 0 {
-                let x0 = x;
-                while word(x) == Some(ALL_MARKED) {
-                    x += 8;
-                }
-                while x < width && row[x] != 0 {
-                    x += 1;
-                }
-                runs.push(Run {
-                    y: y as u32,
-                    x0: x0 as u32,
-                    x1: x as u32,
-                });
-            } else {
-                x += 1;
-            }
+        #[cfg(target_arch = "x86_64")]
+        if avx2 {
+            // SAFETY: the CPU supports AVX2, checked above.
+            unsafe { row_runs_avx2(row, y as u32, runs) };
+            continue;
         }
+        row_runs(row, y as u32, 0, None, runs);
     }
     row_start.push(runs.len());
     parent.clear();
@@ -235,6 +304,43 @@ pub fn trace_outer(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn lane_wise_runs_equal_the_scalar_ones() {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            let mut state = 99u64;
+            let mut next = || {
+                state = state
+                    .wrapping_mul(6_364_136_223_846_793_005)
+                    .wrapping_add(1_442_695_040_888_963_407);
+                (state >> 33) as u32
+            };
+            for width in [0usize, 1, 31, 32, 33, 64, 95, 200] {
+                for density in [0u32, 1, 50, 99, 100] {
+                    for _ in 0..20 {
+                        // Runs of random lengths, marked with any non-zero value.
+                        let mut row = Vec::with_capacity(width);
+                        while row.len() < width {
+                            let on = next() % 100 < density;
+                            let len = 1 + (next() % 40) as usize;
+                            for _ in 0..len.min(width - row.len()) {
+                                row.push(if on { 1 + (next() % 255) as u8 } else { 0 });
+                            }
+                        }
+                        let (mut a, mut b) = (Vec::new(), Vec::new());
+                        row_runs(&row, 3, 0, None, &mut a);
+                        // SAFETY: AVX2 checked above.
+                        unsafe { row_runs_avx2(&row, 3, &mut b) };
+                        let key = |r: &Vec<Run>| -> Vec<(u32, u32, u32)> {
+                            r.iter().map(|r| (r.y, r.x0, r.x1)).collect()
+                        };
+                        assert_eq!(key(&a), key(&b), "{row:?}");
+                    }
+                }
+            }
+        }
+    }
 
     /// Components against a flood fill, on random masks with long runs (which the word-wise
     /// scan skips) and short ones, of widths that are and are not multiples of eight.
