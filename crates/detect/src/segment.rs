@@ -239,11 +239,26 @@ const DIRS: [(i32, i32); 8] = [
     (1, -1),
 ];
 
-fn dir_of(dx: i32, dy: i32) -> usize {
-    DIRS.iter()
-        .position(|&d| d == (dx, dy))
-        .expect("a unit neighbour offset")
-}
+/// For a step in direction `d` (the neighbour before it, `d − 1`, being background): the
+/// direction from the new pixel back to that background neighbour, where the next search
+/// starts. A table instead of a search of `DIRS` at every contour step.
+const BACK_AFTER: [usize; 8] = {
+    let mut t = [0usize; 8];
+    let mut d = 0;
+    while d < 8 {
+        let prev = DIRS[(d + 7) % 8];
+        let (dx, dy) = (prev.0 - DIRS[d].0, prev.1 - DIRS[d].1);
+        let mut k = 0;
+        while k < 8 {
+            if DIRS[k].0 == dx && DIRS[k].1 == dy {
+                t[d] = k;
+            }
+            k += 1;
+        }
+        d += 1;
+    }
+    t
+};
 
 /// Traces the outer boundary of the component containing `start` (its topmost-leftmost
 /// pixel), clockwise on screen. Gives pixel centres; stops after `max_len` points (a contour
@@ -265,7 +280,9 @@ pub fn trace_outer(
     let s = (start.0 as i32, start.1 as i32);
     let mut p = s;
     let mut back = 4usize; // west of the start pixel is background
-    let mut out = vec![Point2::new(s.0 as f64, s.1 as f64)];
+    // A contour is about half its length bound (that is four times the box's half-perimeter).
+    let mut out = Vec::with_capacity(max_len / 2 + 1);
+    out.push(Point2::new(s.0 as f64, s.1 as f64));
     let mut first_move: Option<(usize, (i32, i32))> = None;
     loop {
         let mut moved = false;
@@ -273,9 +290,7 @@ pub fn trace_outer(
             let d = (back + k) % 8;
             let q = (p.0 + DIRS[d].0, p.1 + DIRS[d].1);
             if at(q.0, q.1) {
-                let prev_d = (back + k - 1) % 8;
-                let prev = (p.0 + DIRS[prev_d].0, p.1 + DIRS[prev_d].1);
-                let new_back = dir_of(prev.0 - q.0, prev.1 - q.1);
+                let new_back = BACK_AFTER[d];
                 match first_move {
                     None => first_move = Some((d, q)),
                     // Jacob's criterion: back at the start about to repeat the first step.
