@@ -252,9 +252,11 @@ const BACK_AFTER: [usize; 8] = {
         while k < 8 {
             if DIRS[k].0 == dx && DIRS[k].1 == dy {
                 t[d] = k;
+                break;
             }
             k += 1;
         }
+        assert!(k < 8, "neighbouring directions differ by a unit step");
         d += 1;
     }
     t
@@ -280,8 +282,9 @@ pub fn trace_outer(
     let s = (start.0 as i32, start.1 as i32);
     let mut p = s;
     let mut back = 4usize; // west of the start pixel is background
-    // A contour is about half its length bound (that is four times the box's half-perimeter).
-    let mut out = Vec::with_capacity(max_len / 2 + 1);
+    // A contour is about half its length bound (that is four times the box's half-perimeter);
+    // a caller's "no bound" (usize::MAX) reserves no more than the mask has pixels.
+    let mut out = Vec::with_capacity((max_len / 2).min(width * height) + 1);
     out.push(Point2::new(s.0 as f64, s.1 as f64));
     let mut first_move: Option<(usize, (i32, i32))> = None;
     loop {

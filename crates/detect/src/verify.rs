@@ -60,10 +60,11 @@ impl PatternCheck {
 const MIN_WRONG_PIXELS: usize = 4;
 /// Fraction of judged pixels allowed to be wrong.
 const MAX_WRONG_FRACTION: f64 = 0.002;
-/// Pixels of the quad's bounding box judged at most (about; see [`check_pattern`]). 8000
-/// rejected the same look-alikes of the suite and the held-out clutter, for 8% more of
-/// detection's instructions.
-const PATTERN_PIXELS: f64 = 2000.0;
+/// Lattice points inside the quad, at least, once the lattice is sparser than every pixel
+/// (see [`check_pattern`]); the edge guards leave ~60% of them judged, ≥ 1500, where a
+/// 0.3% look-alike has ≥ 4 wrong. 8000 (points of the bounding box) rejected the same
+/// look-alikes of the suite and the held-out clutter for 6% more of detection's instructions.
+const PATTERN_PIXELS: f64 = 2500.0;
 
 /// Fraction of one side's quiet-zone pixels allowed to read as the border: a finger, a cable
 /// or the next marker's print may reach into the zone a little.
@@ -239,10 +240,11 @@ pub fn check_pattern(img: &GrayImage, quad: &[Point2<f64>; 4], m: usize) -> Opti
         })
         .collect();
     let (mut judged, mut wrong) = (0usize, 0usize);
-    // A large marker is judged on every step-th pixel of every step-th row, still some
-    // PATTERN_PIXELS of them: the rule is a fraction, and a look-alike's 0.3% of them is
-    // still over the floor of MIN_WRONG_PIXELS.
-    let area = ((x1 - x0 + 1).max(0) * (y1 - y0 + 1).max(0)) as f64;
+    // A large marker is judged on every step-th pixel of every step-th row, still
+    // PATTERN_PIXELS to 4·PATTERN_PIXELS lattice points inside the quad (its area, not its
+    // box's, so a marker turned 45° gets as many): the rule is a fraction, and after the
+    // edge guards a look-alike's 0.3% of them is still over the floor of MIN_WRONG_PIXELS.
+    let area = crate::quad::signed_area(quad).abs();
     let step = ((area / PATTERN_PIXELS).sqrt() as usize).max(1);
     for y in (y0..=y1).step_by(step) {
         let span = (x0, x1, step as i64);
@@ -437,11 +439,46 @@ mod tests {
     fn a_true_marker_has_no_wrong_pixel() {
         let (img, quad) = page(20);
         let c = check_pattern(&img, &quad, 6).unwrap();
-        // A 120 px marker is judged on every second pixel of every second row (3721
-        // lattice points), of which the edge guards leave most.
+        // A 120 px marker is judged on every second pixel of every second row (3600
+        // lattice points inside), of which the edge guards leave most.
         assert!(c.judged as f64 > 0.6 * PATTERN_PIXELS, "{c:?}");
         assert_eq!(c.wrong, 0);
         assert!(!c.contradicts());
+    }
+
+    /// A large marker turned 45° is judged on as many pixels as an upright one (the lattice
+    /// step comes from the quad's area, not its box's).
+    #[test]
+    fn a_turned_marker_is_judged_on_enough_pixels() {
+        let dict = Dictionary::predefined("DICT_4X4_50").unwrap();
+        let side = 120.0;
+        let m = marker_image(&dict, 7, side as usize, 1).unwrap();
+        let size = 260;
+        let c = Point2::new(130.0, 130.0);
+        let (cos, sin) = (
+            std::f64::consts::FRAC_PI_4.cos(),
+            std::f64::consts::FRAC_PI_4.sin(),
+        );
+        // Marker point (u, v) from the centre, in px → image point.
+        let to_img = |u: f64, v: f64| Point2::new(c.x + cos * u - sin * v, c.y + sin * u + cos * v);
+        let mut img = GrayImage::filled(size, size, 255);
+        for y in 0..size {
+            for x in 0..size {
+                let (dx, dy) = (x as f64 - c.x, y as f64 - c.y);
+                let (u, v) = (
+                    cos * dx + sin * dy + side / 2.0,
+                    -sin * dx + cos * dy + side / 2.0,
+                );
+                if u >= 0.0 && v >= 0.0 && u < side && v < side {
+                    img.set_pixel(x, y, [m.get(u as usize, v as usize)]);
+                }
+            }
+        }
+        let h = side / 2.0;
+        let quad = [to_img(-h, -h), to_img(h, -h), to_img(h, h), to_img(-h, h)];
+        let c = check_pattern(&img, &quad, 6).unwrap();
+        assert!(c.judged as f64 > 0.6 * PATTERN_PIXELS, "{c:?}");
+        assert_eq!(c.wrong, 0, "{c:?}");
     }
 
     /// Dark stripes painted in every white cell between the decoder's sample points and the

@@ -64,15 +64,22 @@ fn turn_normal(cfg: &DockConfig, goal: &Se2, d: f64) -> Se2 {
     Se2::new(dock.x, dock.y, dock.theta + d).compose(&t_dock_goal)
 }
 
-/// Total angle a plan turns, radians.
+/// The turning a plan puts between two measurements for the heading's gain, radians: its
+/// total turn, or infinite (no gain measured) when it also drives more than
+/// `HEADING_FIRST_RADIUS`, as the view then changes by more than the heading.
 fn turned(plan: &Plan) -> f64 {
-    plan.steps
-        .iter()
-        .map(|p| match p {
-            Primitive::Turn(a) => a.abs(),
-            Primitive::Drive(_) => 0.0,
-        })
-        .sum()
+    let (mut turn, mut drive) = (0.0, 0.0);
+    for p in &plan.steps {
+        match p {
+            Primitive::Turn(a) => turn += a.abs(),
+            Primitive::Drive(d) => drive += d.abs(),
+        }
+    }
+    if drive > HEADING_FIRST_RADIUS {
+        f64::INFINITY
+    } else {
+        turn
+    }
 }
 
 /// The stationary measurement `goal` (`T_robot_goal`) corrected for the measured heading's
