@@ -29,24 +29,16 @@ fn simplify(c: &[Point2<f64>], a: usize, b: usize, eps: f64, keep: &mut Vec<usiz
     if b <= a + 1 {
         return;
     }
-    // The chord's length is the same for every point: compare the cross products, and scale
-    // only the largest (no root and division per point).
-    let ab = c[b] - c[a];
-    let len = ab.norm();
+    let chord = Chord::new(c[a], c[b]);
     let (mut best, mut cmax) = (a, 0.0);
     for (i, p) in c.iter().enumerate().take(b).skip(a + 1) {
-        let d = if len < 1e-12 {
-            (p - c[a]).norm()
-        } else {
-            (ab.x * (p.y - c[a].y) - ab.y * (p.x - c[a].x)).abs()
-        };
+        let d = chord.measure(*p);
         if d > cmax {
             cmax = d;
             best = i;
         }
     }
-    let dmax = if len < 1e-12 { cmax } else { cmax / len };
-    if dmax > eps {
+    if chord.distance(cmax) > eps {
         simplify(c, a, best, eps, keep);
         keep.push(best);
         simplify(c, best, b, eps, keep);
@@ -60,6 +52,45 @@ fn simplify_wrap(c: &[Point2<f64>], a: usize, b: usize, eps: f64, keep: &mut Vec
     let mut sub = Vec::new();
     simplify(&chain, 0, chain.len() - 1, eps, &mut sub);
     keep.extend(sub.into_iter().map(|k| (a + k) % n));
+}
+
+/// The line through `a` and `b`, for finding the point farthest from it. Its length is the same
+/// for every point, so points are compared by a measure that grows with their distance (the
+/// cross product; the distance to `a` for a degenerate chord) and only the largest is scaled:
+/// no root and division per point.
+struct Chord {
+    a: Point2<f64>,
+    ab: nalgebra::Vector2<f64>,
+    len: f64,
+}
+
+impl Chord {
+    fn new(a: Point2<f64>, b: Point2<f64>) -> Self {
+        let ab = b - a;
+        Chord {
+            a,
+            ab,
+            len: ab.norm(),
+        }
+    }
+
+    fn degenerate(&self) -> bool {
+        self.len < 1e-12
+    }
+
+    #[inline]
+    fn measure(&self, p: Point2<f64>) -> f64 {
+        if self.degenerate() {
+            (p - self.a).norm()
+        } else {
+            (self.ab.x * (p.y - self.a.y) - self.ab.y * (p.x - self.a.x)).abs()
+        }
+    }
+
+    /// The distance of a point whose [`Chord::measure`] is `m`.
+    fn distance(&self, m: f64) -> f64 {
+        if self.degenerate() { m } else { m / self.len }
+    }
 }
 
 /// The index of the point of `c` farthest from `c[from]` (the last of equals).
@@ -87,18 +118,13 @@ fn extreme_quad(c: &[Point2<f64>], tol: f64) -> Option<Vec<usize>> {
     let a = farthest(c, 0);
     let b = farthest(c, a);
     let (i0, i1) = if a < b { (a, b) } else { (b, a) };
-    // Farthest from the chord: the largest cross product (the last of equals), as the
-    // chord's length is common to all.
-    let (o, ab) = (c[i0], c[i1] - c[i0]);
+    // Farthest from the chord (the last of equals).
+    let chord = Chord::new(c[i0], c[i1]);
     let farthest_on = |range: &mut dyn Iterator<Item = usize>| -> Option<usize> {
         let mut best = None;
         let mut dmax = f64::MIN;
         for i in range {
-            let d = if ab.norm_squared() < 1e-24 {
-                (c[i] - o).norm()
-            } else {
-                (ab.x * (c[i].y - o.y) - ab.y * (c[i].x - o.x)).abs()
-            };
+            let d = chord.measure(c[i]);
             if d >= dmax {
                 dmax = d;
                 best = Some(i);

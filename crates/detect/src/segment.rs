@@ -323,17 +323,20 @@ pub fn trace_outer(
 mod tests {
     use super::*;
 
+    /// A 64-bit LCG's high 31 bits: random masks, the same on every run.
+    fn lcg(state: &mut u64) -> u64 {
+        *state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        *state >> 33
+    }
+
     #[test]
     fn lane_wise_runs_equal_the_scalar_ones() {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             let mut state = 99u64;
-            let mut next = || {
-                state = state
-                    .wrapping_mul(6_364_136_223_846_793_005)
-                    .wrapping_add(1_442_695_040_888_963_407);
-                (state >> 33) as u32
-            };
+            let mut next = || lcg(&mut state) as u32;
             for width in [0usize, 1, 31, 32, 33, 64, 95, 200] {
                 for density in [0u32, 1, 50, 99, 100] {
                     for _ in 0..20 {
@@ -365,12 +368,7 @@ mod tests {
     #[test]
     fn components_match_a_flood_fill() {
         let mut state = 12345u64;
-        let mut rand = || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 33) as usize
-        };
+        let mut rand = || lcg(&mut state) as usize;
         let mut buf = SegmentBuffers::default();
         for (w, h) in [(64usize, 40usize), (67, 53), (9, 31)] {
             let mut m = vec![0u8; w * h];

@@ -54,6 +54,9 @@ const FACE_ON: f64 = 2.0 * PI / 180.0;
 /// Within this measured distance a heading out of tolerance but near face on is corrected
 /// alone first, m: nearer, its error is most of what moves the measured position.
 const HEADING_FIRST_RADIUS: f64 = 0.012;
+/// Largest drive between two measurements that estimates the heading gain, m: farther, the
+/// view changes by more than the heading (the first round may drive up to `align_radius`).
+const GAIN_MAX_DRIVE: f64 = 0.012;
 /// Gains outside this range are taken for noise (a gain near 0 would turn without bound).
 const GAIN_RANGE: std::ops::RangeInclusive<f64> = 0.5..=3.0;
 
@@ -64,10 +67,10 @@ fn turn_normal(cfg: &DockConfig, goal: &Se2, d: f64) -> Se2 {
     Se2::new(dock.x, dock.y, dock.theta + d).compose(&t_dock_goal)
 }
 
-/// The turning a plan puts between two measurements for the heading's gain, radians: its
-/// total turn, or infinite (no gain measured) when it also drives more than
-/// `HEADING_FIRST_RADIUS`, as the view then changes by more than the heading.
-fn turned(plan: &Plan) -> f64 {
+/// The turning a plan puts between two measurements, as the heading's gain sees it, radians:
+/// its total turn, or infinite (no gain measured) when it also drives more than
+/// `GAIN_MAX_DRIVE`.
+fn turn_for_gain(plan: &Plan) -> f64 {
     let (mut turn, mut drive) = (0.0, 0.0);
     for p in &plan.steps {
         match p {
@@ -75,7 +78,7 @@ fn turned(plan: &Plan) -> f64 {
             Primitive::Drive(d) => drive += d.abs(),
         }
     }
-    if drive > HEADING_FIRST_RADIUS {
+    if drive > GAIN_MAX_DRIVE {
         f64::INFINITY
     } else {
         turn
@@ -214,7 +217,7 @@ pub fn step(cfg: &DockConfig, mut s: State, input: &Input) -> (State, Output) {
                 } else {
                     fine_plan(cfg, &goal)
                 };
-                s.align_last = Some((s.odom.theta, measured.theta, turned(&plan)));
+                s.align_last = Some((s.odom.theta, measured.theta, turn_for_gain(&plan)));
                 let c = plan.step(cfg, now, &s.odom).unwrap_or(Command::STOP);
                 s.stage = Stage::Execute(plan);
                 (s, out(c, Phase::Aligning))
