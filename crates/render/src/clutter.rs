@@ -107,8 +107,10 @@ pub struct ClutterPaint {
     bucket: f64,
     nx: usize,
     ny: usize,
-    /// Shape indices per bucket, in drawing order.
-    buckets: Vec<Vec<u32>>,
+    /// Shape indices per bucket in drawing order, flat: bucket `b` lists
+    /// `index[start[b]..start[b + 1]]`.
+    start: Vec<u32>,
+    index: Vec<u32>,
 }
 
 impl ClutterPaint {
@@ -139,22 +141,31 @@ impl ClutterPaint {
                 shape,
             });
         }
-        // Buckets of half the largest shape: a point meets about half as many candidate
-        // shapes as with buckets of a whole one (each shape is listed in every bucket its
-        // bounding circle touches, so a query's answer does not depend on the size).
-        let bucket = (spec.max_side / 2.0).max(spec.size[0].max(spec.size[1]) / 256.0);
+        let bucket = bucket_side(spec);
         let nx = ((spec.size[0] / bucket).ceil() as usize).max(1);
         let ny = ((spec.size[1] / bucket).ceil() as usize).max(1);
-        let mut buckets = vec![Vec::new(); nx * ny];
+        // Each shape is listed in every bucket its square overlaps (a query's answer does
+        // not depend on the grid), counted first so the lists are one flat array.
         let cell = |v: f64, n: usize| ((v / bucket).floor().max(0.0) as usize).min(n - 1);
+        let mut members: Vec<(u32, u32)> = Vec::new();
         for (i, s) in shapes.iter().enumerate() {
-            // The bounding circle of a square of half side h has radius h·√2.
             let r = s.half * std::f64::consts::SQRT_2;
             for by in cell(s.center.y - r, ny)..=cell(s.center.y + r, ny) {
                 for bx in cell(s.center.x - r, nx)..=cell(s.center.x + r, nx) {
-                    buckets[by * nx + bx].push(i as u32);
+                    if s.overlaps(bx as f64 * bucket, by as f64 * bucket, bucket) {
+                        members.push(((by * nx + bx) as u32, i as u32));
+                    }
                 }
             }
+        }
+        // By bucket, then drawing order (the sort is stable).
+        members.sort_by_key(|&(b, _)| b);
+        let mut start = vec![0u32; nx * ny + 1];
+        for &(b, _) in &members {
+            start[b as usize + 1] += 1;
+        }
+        for b in 0..nx * ny {
+            start[b + 1] += start[b];
         }
         ClutterPaint {
             size: spec.size,
@@ -162,7 +173,8 @@ impl ClutterPaint {
             bucket,
             nx,
             ny,
-            buckets,
+            start,
+            index: members.into_iter().map(|(_, i)| i).collect(),
         }
     }
 
@@ -178,7 +190,9 @@ impl ClutterPaint {
         }
         let bx = ((p.x / self.bucket) as usize).min(self.nx - 1);
         let by = ((p.y / self.bucket) as usize).min(self.ny - 1);
-        for &i in self.buckets[by * self.nx + bx].iter().rev() {
+        let b = by * self.nx + bx;
+        let list = &self.index[self.start[b] as usize..self.start[b + 1] as usize];
+        for &i in list.iter().rev() {
             if let Some(ink) = self.shapes[i as usize].ink_at(p) {
                 return ink;
             }
@@ -187,7 +201,42 @@ impl ClutterPaint {
     }
 }
 
+/// Buckets a small fraction of the shapes' size: most of a sheet is bare, and a query there
+/// meets no shape at all; where shapes lie, it meets about the ones that cover it. The grid
+/// is bounded (at most ~2^20 buckets and ~2^22 listings) for any valid spec.
+fn bucket_side(spec: &ClutterSpec) -> f64 {
+    let area = spec.size[0] * spec.size[1];
+    let mut side = (spec.min_side / 2.0)
+        .max(spec.max_side / 16.0)
+        .max(spec.size[0].max(spec.size[1]) / 1024.0)
+        .max((area / (1u64 << 20) as f64).sqrt());
+    // Listings per shape at most (its bounding circle's box over the bucket side, plus one
+    // each way).
+    let per_shape = |side: f64| (spec.max_side * std::f64::consts::SQRT_2 / side + 2.0).powi(2);
+    while spec.count as f64 * per_shape(side) > (1u64 << 22) as f64 {
+        side *= 1.5;
+    }
+    side
+}
+
 impl Placed {
+    /// Whether the shape's square (which holds all of its ink) may reach into the bucket
+    /// `[x0, x0 + side) × [y0, y0 + side)`: no separating axis among the box's and the
+    /// square's, with a margin so rounding at a bucket's edge cannot drop a shape.
+    fn overlaps(&self, x0: f64, y0: f64, side: f64) -> bool {
+        let pad = side * 1e-6 + self.half * 1e-9;
+        let hb = side / 2.0 + pad;
+        let d = Point2::new(x0 + side / 2.0, y0 + side / 2.0) - self.center;
+        let (c, s) = (self.cos.abs(), self.sin.abs());
+        // The square's extent along the sheet's axes, and the box's along the square's.
+        let square_on_sheet = self.half * (c + s);
+        let box_on_square = hb * (c + s);
+        d.x.abs() <= hb + square_on_sheet
+            && d.y.abs() <= hb + square_on_sheet
+            && (self.cos * d.x + self.sin * d.y).abs() <= self.half + box_on_square
+            && (-self.sin * d.x + self.cos * d.y).abs() <= self.half + box_on_square
+    }
+
     fn ink_at(&self, p: Point2<f64>) -> Option<Ink> {
         let d: Vector2<f64> = p - self.center;
         // Outside the bounding circle (radius half·√2, the square's; a hair wider so that
@@ -288,6 +337,64 @@ mod tests {
         }
         assert!(framed_seen > 5);
         assert_eq!(a.ink_at(Point2::new(-0.1, 0.2)), Ink::Outside);
+    }
+
+    /// The ink without buckets: every shape, topmost first.
+    fn brute(c: &ClutterPaint, p: Point2<f64>) -> Ink {
+        if !(p.x >= 0.0 && p.y >= 0.0 && p.x < c.size[0] && p.y < c.size[1]) {
+            return Ink::Outside;
+        }
+        c.shapes
+            .iter()
+            .rev()
+            .find_map(|s| s.ink_at(p))
+            .unwrap_or(Ink::White)
+    }
+
+    #[test]
+    fn buckets_give_the_answer_of_every_shape() {
+        // The sheets of the docking simulator, a dense one, and one whose grid is coarsened
+        // by its listing bound.
+        let sheets = [
+            spec(5),
+            ClutterSpec {
+                size: [3.0, 1.2],
+                seed: 7,
+                count: 40,
+                min_side: 0.04,
+                max_side: 0.25,
+            },
+            ClutterSpec {
+                size: [0.5, 0.32],
+                seed: 8,
+                count: 14,
+                min_side: 0.015,
+                max_side: 0.06,
+            },
+            ClutterSpec {
+                size: [0.4, 0.4],
+                seed: 9,
+                count: 3000,
+                min_side: 0.001,
+                max_side: 0.08,
+            },
+        ];
+        let mut rng = Rng::new(3);
+        for sp in &sheets {
+            let c = ClutterPaint::new(sp);
+            assert!(c.index.len() <= 1 << 23, "{} listings", c.index.len());
+            let mut inked = 0;
+            for _ in 0..100_000 {
+                let p = Point2::new(
+                    rng.range(-0.01, sp.size[0] + 0.01),
+                    rng.range(-0.01, sp.size[1] + 0.01),
+                );
+                let ink = c.ink_at(p);
+                assert_eq!(ink, brute(&c, p), "{p:?} on {sp:?}");
+                inked += (ink == Ink::Black) as usize;
+            }
+            assert!(inked > 1000, "{inked} black of 100000 on {sp:?}");
+        }
     }
 
     #[test]
