@@ -151,21 +151,21 @@ pub(crate) fn gaussian_blur(img: &FloatImage, sigma: f64, parallel: bool) -> Flo
             }
             acc
         };
-        // Away from the edges no tap is clamped: the same sums in the same order, without
-        // the per-tap clamp (so the result is bit-identical).
+        // Away from the edges no tap is clamped: there the row is summed tap by tap over
+        // shifted slices (the lanes of one multiply-add are neighbouring pixels). Each pixel
+        // still adds the same products in the same order from the row's 0.0, so the result is
+        // bit-identical to summing it pixel by pixel.
         let r = r as usize;
         let inner = r..w.saturating_sub(r).max(r);
-        for (x, out) in row.iter_mut().enumerate() {
-            *out = if inner.contains(&x) {
-                let window = &src[x - r..=x + r];
-                let mut acc = 0.0f32;
-                for (wk, s) in k.iter().zip(window) {
-                    acc += wk * s;
-                }
-                acc
-            } else {
-                clamped(x)
-            };
+        let n = inner.len();
+        for (j, wk) in k.iter().enumerate().filter(|_| n > 0) {
+            let shifted = &src[inner.start - r + j..inner.start - r + j + n];
+            for (out, s) in row[inner.clone()].iter_mut().zip(shifted) {
+                *out += wk * s;
+            }
+        }
+        for x in (0..inner.start.min(w)).chain(inner.end.min(w)..w) {
+            row[x] = clamped(x);
         }
     });
     let mut out = FloatImage::filled(w, h, 0.0);
@@ -301,9 +301,10 @@ fn add_noise_fast(img: &mut FloatImage, sigma: f64, shot: f64, frame_seed: u64, 
     let (var0, shot) = ((sigma * sigma) as f32, shot as f32);
     each_row(&mut img.data, w, parallel, |y, row| {
         let mut rng = Rng::fork(frame_seed, y as u64);
+        let tables = ziggurat::tables();
         for v in row.iter_mut() {
             let var = var0 + shot * v.max(0.0);
-            *v += var.sqrt() * ziggurat::normal(&mut rng) as f32;
+            *v += var.sqrt() * ziggurat::normal_with(tables, &mut rng) as f32;
         }
     });
 }
@@ -358,6 +359,53 @@ mod tests {
             b,
             "threads do not change the result"
         );
+    }
+
+    #[test]
+    fn blur_rows_by_slices_are_the_pixel_by_pixel_sums() {
+        let mut rng = Rng::new(9);
+        for (w, h, sigma) in [
+            (1, 3, 0.6),
+            (2, 2, 0.6),
+            (3, 4, 1.0),
+            (5, 5, 0.6),
+            (37, 6, 0.6),
+            (64, 3, 2.0),
+        ] {
+            let mut img = FloatImage::filled(w, h, 0.0);
+            for v in img.data.iter_mut() {
+                *v = 255.0 * rng.uniform() as f32;
+            }
+            let k = gaussian_kernel(sigma);
+            let r = (k.len() / 2) as i64;
+            let mut tmp = FloatImage::filled(w, h, 0.0);
+            for y in 0..h {
+                for x in 0..w {
+                    let mut acc = 0.0f32;
+                    for (j, wk) in k.iter().enumerate() {
+                        let sx = (x as i64 + j as i64 - r).clamp(0, w as i64 - 1) as usize;
+                        acc += wk * img.data[y * w + sx];
+                    }
+                    tmp.data[y * w + x] = acc;
+                }
+            }
+            let mut want = FloatImage::filled(w, h, 0.0);
+            for y in 0..h {
+                for (j, wk) in k.iter().enumerate() {
+                    let sy = (y as i64 + j as i64 - r).clamp(0, h as i64 - 1) as usize;
+                    for x in 0..w {
+                        want.data[y * w + x] += wk * tmp.data[sy * w + x];
+                    }
+                }
+            }
+            let got = gaussian_blur(&img, sigma, false);
+            let same = got
+                .data
+                .iter()
+                .zip(&want.data)
+                .all(|(a, b)| a.to_bits() == b.to_bits());
+            assert!(same, "{w}x{h} sigma {sigma}");
+        }
     }
 
     #[test]

@@ -434,11 +434,42 @@ pub(crate) fn rasterize(s: &Surfaces, aa: &Antialias, parallel: bool) -> (FloatI
         }
     }
 
+    // Pixels on or beside an edge; every other pixel is its corners' value, which for all
+    // but image textures is one lookup (the loop below skips straight to it).
+    let mut busy = edge.clone();
+    if aa.adaptive {
+        for y in 0..h {
+            let row = &mut busy[y * w..(y + 1) * w];
+            let e = &edge[y * w..(y + 1) * w];
+            for x in 0..w {
+                row[x] |= (x > 0 && e[x - 1]) || (x + 1 < w && e[x + 1]);
+            }
+            if y > 0 {
+                for (b, &a) in row.iter_mut().zip(&edge[(y - 1) * w..y * w]) {
+                    *b |= a;
+                }
+            }
+            if y + 1 < h {
+                for (b, &a) in row.iter_mut().zip(&edge[(y + 1) * w..(y + 2) * w]) {
+                    *b |= a;
+                }
+            }
+        }
+    }
     let pattern = aa.pattern();
     let mut out = FloatImage::filled(w, h, 0.0);
     let stats = for_rows(&mut out.data, w, parallel, |y, row| {
         let mut st = RasterStats::default();
+        let top = &lattice[y * lw..(y + 1) * lw];
+        let busy = &busy[y * w..(y + 1) * w];
         for (x, px) in row.iter_mut().enumerate() {
+            if !busy[x] {
+                let k = top[x].key;
+                if k == 0 || (k & 0xff) as u8 != class::IMAGE {
+                    *px = s.value_of(k);
+                    continue;
+                }
+            }
             let c = corners(x, y);
             let near_edge = (x > 0 && edge[y * w + x - 1])
                 || (x + 1 < w && edge[y * w + x + 1])

@@ -16,7 +16,7 @@ const V: f64 = 0.004_928_673_233_99;
 
 /// `x[i]`, the layers' right edges from the base (`x[0] = V/f(R)`, the base strip's width
 /// as if it were a rectangle) to `x[N] = 0`; `f[i] = exp(−x[i]²/2)`.
-struct Tables {
+pub(crate) struct Tables {
     x: [f64; N + 1],
     f: [f64; N + 1],
 }
@@ -25,7 +25,7 @@ fn pdf(x: f64) -> f64 {
     (-0.5 * x * x).exp()
 }
 
-fn tables() -> &'static Tables {
+pub(crate) fn tables() -> &'static Tables {
     static T: OnceLock<Tables> = OnceLock::new();
     T.get_or_init(|| {
         let mut x = [0.0; N + 1];
@@ -52,7 +52,13 @@ fn open01(bits: u64) -> f64 {
 /// A standard normal deviate.
 #[inline]
 pub fn normal(rng: &mut Rng) -> f64 {
-    let t = tables();
+    normal_with(tables(), rng)
+}
+
+/// [`normal`] with the tables fetched once by the caller (a loop over pixels would check
+/// the `OnceLock` for every deviate).
+#[inline]
+pub(crate) fn normal_with(t: &Tables, rng: &mut Rng) -> f64 {
     loop {
         let bits = rng.next_u64();
         // Layer from the low 8 bits, a signed uniform from the high 52: independent bits.
