@@ -124,6 +124,14 @@ pub struct PerceptionConfig {
     /// While odometry puts the marker out of view, search the whole image only every n-th
     /// image (default 12), in case the prediction is wrong.
     pub unseen_search_every: u32,
+    /// With odometry ([`Perception::predict`]), a search reads the whole image again only
+    /// when the camera has turned this fraction of its horizontal field of view beyond the
+    /// headings already searched from where it stands, or at a turning point of its sweep
+    /// (default 0.5): an image a few degrees on from the last shows nothing new, and a
+    /// sweep of a 70° camera then reads one image every 35° instead of every 14°.
+    pub search_turn: f64,
+    /// And while it neither turns nor moves, every n-th image (default 20).
+    pub search_still_every: u32,
 }
 
 impl Default for PerceptionConfig {
@@ -136,6 +144,8 @@ impl Default for PerceptionConfig {
             roi_patience: 2,
             search_every: 5,
             unseen_search_every: 12,
+            search_turn: 0.5,
+            search_still_every: 20,
         }
     }
 }
@@ -160,7 +170,26 @@ pub struct Perception {
     unseen: bool,
     /// The window of the last image read.
     last_roi: Option<Roi>,
+    /// The odometry heading, unwrapped, at the next image's capture; and the sign of the
+    /// turn into it, and whether that turn reversed the one before (a sweep's end).
+    heading: Option<f64>,
+    turn_sign: f64,
+    reversed: bool,
+    /// Headings whose whole image was searched since the marker was last known.
+    searched: Option<Searched>,
 }
+
+/// The span of headings `[lo, hi]` (unwrapped, rad) searched whole from odometry position
+/// `at`.
+#[derive(Debug, Clone, Copy)]
+struct Searched {
+    lo: f64,
+    hi: f64,
+    at: (f64, f64),
+}
+
+/// A search that has moved this far (m) from where it started sees another scene.
+const SEARCH_MOVE_M: f64 = 0.03;
 
 impl Perception {
     /// A perception stage for marker `marker_id` of `dictionary`, side `marker_side` metres.
@@ -185,6 +214,7 @@ impl Perception {
         for (name, v) in [
             ("roi_grow", config.roi_grow),
             ("predicted_grow", config.predicted_grow),
+            ("search_turn", config.search_turn),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(DockError::invalid(name, "finite and >= 0", v));
@@ -194,6 +224,7 @@ impl Perception {
             ("roi_patience", config.roi_patience),
             ("search_every", config.search_every),
             ("unseen_search_every", config.unseen_search_every),
+            ("search_still_every", config.search_still_every),
         ] {
             if v == 0 {
                 return Err(DockError::invalid(name, "at least 1", v));
@@ -213,6 +244,10 @@ impl Perception {
             anchor: None,
             unseen: false,
             last_roi: None,
+            heading: None,
+            turn_sign: 0.0,
+            reversed: false,
+            searched: None,
         })
     }
 
@@ -263,15 +298,60 @@ impl Perception {
         }
     }
 
-    /// Whether the next image will be read (always while tracking; every `search_every`-th
-    /// while searching). Call [`skip`](Self::skip) for an image that is not read.
+    /// Whether the next image will be read (always while tracking; while searching, every
+    /// `search_every`-th, or with odometry by the headings searched, see
+    /// [`PerceptionConfig::search_turn`]). Call [`skip`](Self::skip) for an image that is
+    /// not read.
     pub fn will_read(&self) -> bool {
-        let every = if self.unseen {
-            self.config.unseen_search_every
-        } else {
-            self.config.search_every
+        if self.last.is_some() {
+            return true;
+        }
+        if self.unseen {
+            return self.idle + 1 >= self.config.unseen_search_every;
+        }
+        match self.unsearched() {
+            Some(new) => {
+                // The pinhole's field of view (distortion widens it a little).
+                let fov = 2.0 * (self.camera.width as f64 / 2.0 / self.camera.fx).atan();
+                let step = self.config.search_turn * fov;
+                new >= step
+                    || (self.reversed && new > 0.0)
+                    || self.idle + 1 >= self.config.search_still_every
+            }
+            None => self.idle + 1 >= self.config.search_every,
+        }
+    }
+
+    /// How far (rad) the next image's heading lies beyond the headings searched from here;
+    /// `None` without odometry or before the first whole image of this search.
+    fn unsearched(&self) -> Option<f64> {
+        let (s, theta, (odom, _)) = (self.searched?, self.heading?, self.odometry?);
+        if (odom.x - s.at.0).hypot(odom.y - s.at.1) > SEARCH_MOVE_M {
+            return Some(f64::INFINITY);
+        }
+        if s.hi - s.lo >= std::f64::consts::TAU {
+            return Some(0.0);
+        }
+        Some((theta - s.hi).max(s.lo - theta).max(0.0))
+    }
+
+    /// Adds the next image's heading to the searched span (a whole image without the marker).
+    fn searched_here(&mut self) {
+        let (Some(theta), Some((odom, _))) = (self.heading, self.odometry) else {
+            return;
         };
-        self.last.is_some() || self.idle + 1 >= every
+        self.searched = match self.searched {
+            Some(s) if self.unsearched() != Some(f64::INFINITY) => Some(Searched {
+                lo: s.lo.min(theta),
+                hi: s.hi.max(theta),
+                at: s.at,
+            }),
+            _ => Some(Searched {
+                lo: theta,
+                hi: theta,
+                at: (odom.x, odom.y),
+            }),
+        };
     }
 
     /// Counts an image that was not read.
@@ -322,6 +402,11 @@ impl Perception {
                 });
             }
         }
+        if result.dock.is_some() {
+            self.searched = None;
+        } else if roi == Roi::full(&self.camera) {
+            self.searched_here();
+        }
         match &result.dock {
             Some(s) => {
                 self.last = Some(s.corners);
@@ -351,6 +436,10 @@ impl Perception {
         self.anchor = None;
         self.unseen = false;
         self.last_roi = None;
+        self.heading = None;
+        self.turn_sign = 0.0;
+        self.reversed = false;
+        self.searched = None;
     }
 
     /// Gives the odometry `T_odom_robot` at the next image's capture and the camera's mount
@@ -362,7 +451,9 @@ impl Perception {
     /// not count) the prediction is not trusted until the marker is found again (by the
     /// whole-image search).
     pub fn predict(&mut self, t_odom_robot: &Se2, t_robot_camera: &Pose) {
+        let last_theta = self.odometry.map(|(o, _)| o.theta);
         self.odometry = Some((*t_odom_robot, *t_robot_camera));
+        self.track_heading(last_theta, t_odom_robot.theta);
         self.unseen = false;
         let Some(anchor) = self.anchor else { return };
         if self.misses >= self.config.roi_patience {
@@ -396,6 +487,20 @@ impl Perception {
         }
         self.unseen = !inside;
         self.last = near.then_some(corners);
+    }
+
+    /// Unwraps the odometry heading and notes a reversal of the turn (a sweep's end).
+    fn track_heading(&mut self, last: Option<f64>, theta: f64) {
+        let d = last.map_or(0.0, |l| crate::frames::wrap(theta - l));
+        self.heading = Some(self.heading.map_or(theta, |h| h + d));
+        // Below this a turn is standing still (odometry noise).
+        const STILL: f64 = 1e-4;
+        self.reversed = false;
+        if d.abs() > STILL {
+            let sign = d.signum();
+            self.reversed = self.turn_sign != 0.0 && sign != self.turn_sign;
+            self.turn_sign = sign;
+        }
     }
 
     /// Moves the tracked window for a turn of the robot by `dtheta` radians (left positive)
