@@ -149,7 +149,8 @@ impl ClutterPaint {
         let cell = |v: f64, n: usize| ((v / bucket).floor().max(0.0) as usize).min(n - 1);
         let mut members: Vec<(u32, u32)> = Vec::new();
         for (i, s) in shapes.iter().enumerate() {
-            let r = s.half * std::f64::consts::SQRT_2;
+            // The bounding circle's box, padded as `overlaps` pads the buckets.
+            let r = s.half * std::f64::consts::SQRT_2 * (1.0 + 1e-9) + bucket * 1e-6;
             for by in cell(s.center.y - r, ny)..=cell(s.center.y + r, ny) {
                 for bx in cell(s.center.x - r, nx)..=cell(s.center.x + r, nx) {
                     if s.overlaps(bx as f64 * bucket, by as f64 * bucket, bucket) {
@@ -205,11 +206,9 @@ impl ClutterPaint {
 /// meets no shape at all; where shapes lie, it meets about the ones that cover it. The grid
 /// is bounded (at most ~2^20 buckets and ~2^22 listings) for any valid spec.
 fn bucket_side(spec: &ClutterSpec) -> f64 {
-    let area = spec.size[0] * spec.size[1];
     let mut side = (spec.min_side / 2.0)
         .max(spec.max_side / 16.0)
-        .max(spec.size[0].max(spec.size[1]) / 1024.0)
-        .max((area / (1u64 << 20) as f64).sqrt());
+        .max(spec.size[0].max(spec.size[1]) / 1024.0);
     // Listings per shape at most (its bounding circle's box over the bucket side, plus one
     // each way).
     let per_shape = |side: f64| (spec.max_side * std::f64::consts::SQRT_2 / side + 2.0).powi(2);
@@ -378,22 +377,41 @@ mod tests {
                 min_side: 0.001,
                 max_side: 0.08,
             },
+            // Over the listing bound at the first bucket side: the grid is coarsened.
+            ClutterSpec {
+                size: [1.0, 1.0],
+                seed: 10,
+                count: 8000,
+                min_side: 0.001,
+                max_side: 0.2,
+            },
         ];
         let mut rng = Rng::new(3);
         for sp in &sheets {
             let c = ClutterPaint::new(sp);
-            assert!(c.index.len() <= 1 << 23, "{} listings", c.index.len());
+            assert!(c.index.len() <= 1 << 22, "{} listings", c.index.len());
+            assert!(c.nx * c.ny <= 1 << 21, "{} buckets", c.nx * c.ny);
+            let coarsened = c.bucket > (sp.min_side / 2.0).max(sp.max_side / 16.0) * 1.01;
+            assert_eq!(coarsened, sp.count == 8000, "{} on {sp:?}", c.bucket);
+            let queries = if sp.count > 4000 { 4000 } else { 100_000 };
             let mut inked = 0;
-            for _ in 0..100_000 {
-                let p = Point2::new(
+            for k in 0..queries {
+                // Some points on a bucket's edges and corners, and on the sheet's.
+                let mut p = Point2::new(
                     rng.range(-0.01, sp.size[0] + 0.01),
                     rng.range(-0.01, sp.size[1] + 0.01),
                 );
+                if k % 4 == 0 {
+                    p.x = (p.x / c.bucket).round() * c.bucket;
+                }
+                if k % 8 == 0 {
+                    p.y = (p.y / c.bucket).round() * c.bucket;
+                }
                 let ink = c.ink_at(p);
                 assert_eq!(ink, brute(&c, p), "{p:?} on {sp:?}");
                 inked += (ink == Ink::Black) as usize;
             }
-            assert!(inked > 1000, "{inked} black of 100000 on {sp:?}");
+            assert!(inked > queries / 50, "{inked} black of {queries} on {sp:?}");
         }
     }
 
