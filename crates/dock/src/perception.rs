@@ -119,18 +119,22 @@ pub struct PerceptionConfig {
     pub roi_patience: u32,
     /// While nothing is tracked, read only every n-th image (default 5): a whole-image
     /// search costs ~10x a tracked window, and at 10-15 fps a few searches a second find
-    /// a marker as fast as the robot can turn to it.
+    /// a marker as fast as the robot can turn to it. With odometry this holds for the first
+    /// image of a search and while the robot moves; turning, [`Self::search_turn`] decides.
     pub search_every: u32,
     /// While odometry puts the marker out of view, search the whole image only every n-th
     /// image (default 12), in case the prediction is wrong.
     pub unseen_search_every: u32,
     /// With odometry ([`Perception::predict`]), a search reads the whole image again only
-    /// when the camera has turned this fraction of its horizontal field of view beyond the
-    /// headings already searched from where it stands, or at a turning point of its sweep
-    /// (default 0.5): an image a few degrees on from the last shows nothing new, and a
-    /// sweep of a 70° camera then reads one image every 35° instead of every 14°.
+    /// when the camera has turned this fraction of its horizontal field of view (> 0)
+    /// beyond the headings already searched from where it stands (within 3 cm), or at a
+    /// turning point of its sweep at least a quarter of that beyond them (default 0.35): an
+    /// image a few degrees on from the last shows little new. A 70° camera then reads one
+    /// image every 24.5° of new headings instead of every 14° of turning, and every bearing
+    /// still falls well inside two images.
     pub search_turn: f64,
-    /// And while it neither turns nor moves, every n-th image (default 20).
+    /// Otherwise (standing, or turning back over headings already searched) a search reads
+    /// every n-th image (default 20).
     pub search_still_every: u32,
 }
 
@@ -144,7 +148,7 @@ impl Default for PerceptionConfig {
             roi_patience: 2,
             search_every: 5,
             unseen_search_every: 12,
-            search_turn: 0.5,
+            search_turn: 0.35,
             search_still_every: 20,
         }
     }
@@ -170,8 +174,9 @@ pub struct Perception {
     unseen: bool,
     /// The window of the last image read.
     last_roi: Option<Roi>,
-    /// The odometry heading, unwrapped, at the next image's capture; and the sign of the
-    /// turn into it, and whether that turn reversed the one before (a sweep's end).
+    /// The odometry heading, unwrapped, at the next image's capture; the sign of the turn
+    /// into it; and whether a search's turn reversed (a sweep's end) since its last whole
+    /// image, kept until the next one is read (the reversal's own image may be lost).
     heading: Option<f64>,
     turn_sign: f64,
     reversed: bool,
@@ -211,10 +216,16 @@ impl Perception {
                 marker_id,
             ));
         }
+        if !(config.search_turn.is_finite() && config.search_turn > 0.0) {
+            return Err(DockError::invalid(
+                "search_turn",
+                "finite and > 0",
+                config.search_turn,
+            ));
+        }
         for (name, v) in [
             ("roi_grow", config.roi_grow),
             ("predicted_grow", config.predicted_grow),
-            ("search_turn", config.search_turn),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(DockError::invalid(name, "finite and >= 0", v));
@@ -310,12 +321,14 @@ impl Perception {
             return self.idle + 1 >= self.config.unseen_search_every;
         }
         match self.unsearched() {
+            // Moved on: another scene, searched as without odometry.
+            Some(new) if new.is_infinite() => self.idle + 1 >= self.config.search_every,
             Some(new) => {
                 // The pinhole's field of view (distortion widens it a little).
                 let fov = 2.0 * (self.camera.width as f64 / 2.0 / self.camera.fx).atan();
                 let step = self.config.search_turn * fov;
                 new >= step
-                    || (self.reversed && new > 0.0)
+                    || (self.reversed && new >= step / 4.0)
                     || self.idle + 1 >= self.config.search_still_every
             }
             None => self.idle + 1 >= self.config.search_every,
@@ -340,6 +353,7 @@ impl Perception {
         let (Some(theta), Some((odom, _))) = (self.heading, self.odometry) else {
             return;
         };
+        self.reversed = false;
         self.searched = match self.searched {
             Some(s) if self.unsearched() != Some(f64::INFINITY) => Some(Searched {
                 lo: s.lo.min(theta),
@@ -449,7 +463,8 @@ impl Perception {
     /// out the whole image is searched only every `unseen_search_every`-th image. After
     /// `roi_patience` misses in a row (a miss with a predicted corner outside the image does
     /// not count) the prediction is not trusted until the marker is found again (by the
-    /// whole-image search).
+    /// whole-image search). While nothing is tracked, the headings it gives decide which
+    /// images a search reads ([`PerceptionConfig::search_turn`]).
     pub fn predict(&mut self, t_odom_robot: &Se2, t_robot_camera: &Pose) {
         let last_theta = self.odometry.map(|(o, _)| o.theta);
         self.odometry = Some((*t_odom_robot, *t_robot_camera));
@@ -489,16 +504,21 @@ impl Perception {
         self.last = near.then_some(corners);
     }
 
-    /// Unwraps the odometry heading and notes a reversal of the turn (a sweep's end).
+    /// Unwraps the odometry heading and, while searching, notes a reversal of the turn (a
+    /// sweep's end). Tracking forgets the turn, so a search starts without one.
     fn track_heading(&mut self, last: Option<f64>, theta: f64) {
         let d = last.map_or(0.0, |l| crate::frames::wrap(theta - l));
         self.heading = Some(self.heading.map_or(theta, |h| h + d));
+        if self.last.is_some() {
+            self.turn_sign = 0.0;
+            self.reversed = false;
+            return;
+        }
         // Below this a turn is standing still (odometry noise).
         const STILL: f64 = 1e-4;
-        self.reversed = false;
         if d.abs() > STILL {
             let sign = d.signum();
-            self.reversed = self.turn_sign != 0.0 && sign != self.turn_sign;
+            self.reversed |= self.turn_sign != 0.0 && sign != self.turn_sign;
             self.turn_sign = sign;
         }
     }

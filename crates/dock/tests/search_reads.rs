@@ -20,8 +20,14 @@ fn perception() -> Perception {
 }
 
 /// Headings (rad) of the images read along `headings`; nothing is ever found (a blank
-/// image). `odometry` false leaves out [`Perception::predict`].
-fn reads(per: &mut Perception, headings: &[f64], odometry: bool) -> Vec<(usize, f64)> {
+/// image). `odometry` false leaves out [`Perception::predict`]; the images in `dropped`
+/// are lost on the way (predicted, never asked for), as the simulator loses frames.
+fn reads_dropping(
+    per: &mut Perception,
+    headings: &[f64],
+    odometry: bool,
+    dropped: &[usize],
+) -> Vec<(usize, f64)> {
     let camera = SimConfig::default().camera;
     let blank = GrayImage::filled(camera.width as usize, camera.height as usize, 128);
     let t_robot_camera = DockConfig::default().mount.t_robot_camera();
@@ -29,6 +35,9 @@ fn reads(per: &mut Perception, headings: &[f64], odometry: bool) -> Vec<(usize, 
     for (k, &theta) in headings.iter().enumerate() {
         if odometry {
             per.predict(&Se2::new(0.4, -0.1, theta), &t_robot_camera);
+        }
+        if dropped.contains(&k) {
+            continue;
         }
         if !per.will_read() {
             per.skip();
@@ -42,10 +51,14 @@ fn reads(per: &mut Perception, headings: &[f64], odometry: bool) -> Vec<(usize, 
     out
 }
 
-/// A sweep at 0.5 rad/s and 10 Hz: left to +35°, then right to −120°.
-fn sweep() -> Vec<f64> {
+fn reads(per: &mut Perception, headings: &[f64], odometry: bool) -> Vec<(usize, f64)> {
+    reads_dropping(per, headings, odometry, &[])
+}
+
+/// A sweep at 0.5 rad/s and 10 Hz: left to `left_deg`, then right to −120°.
+fn sweep(left_deg: f64) -> Vec<f64> {
     let step = 0.05;
-    let (left, right) = (35f64.to_radians(), -120f64.to_radians());
+    let (left, right) = (left_deg.to_radians(), -120f64.to_radians());
     let mut h = vec![0.0];
     while *h.last().unwrap() < left {
         h.push(h.last().unwrap() + step);
@@ -56,39 +69,77 @@ fn sweep() -> Vec<f64> {
     h
 }
 
-#[test]
-fn a_search_with_odometry_reads_an_image_per_half_view_turned_and_at_the_sweeps_end() {
+fn fov() -> f64 {
     let camera = SimConfig::default().camera;
-    let fov = 2.0 * (camera.width as f64 / 2.0 / camera.fx).atan();
-    let headings = sweep();
-    let got = reads(&mut perception(), &headings, true);
+    2.0 * (camera.width as f64 / 2.0 / camera.fx).atan()
+}
+
+/// Headings of `got`, sorted, with no gap wider than `gap` and the sweep's ends covered.
+fn assert_covered(got: &[(usize, f64)], headings: &[f64], gap: f64) {
     let at: Vec<f64> = got.iter().map(|r| r.1.to_degrees()).collect();
-    // The start, the sweep's left end (its turning point), then every half view rightwards.
-    assert_eq!(got[0].1, 0.0, "{at:?}");
-    let top = headings.iter().copied().fold(f64::MIN, f64::max);
-    assert!(
-        (got[1].1 - top).abs() < 0.11,
-        "the sweep's end is read: {at:?}"
-    );
     let mut sorted: Vec<f64> = got.iter().map(|r| r.1).collect();
     sorted.sort_by(f64::total_cmp);
-    // No gap wider than half the view (plus one image's turn): every bearing the sweep
-    // passes is seen within a quarter view of an image's centre.
     for pair in sorted.windows(2) {
-        assert!(pair[1] - pair[0] <= 0.5 * fov + 0.051, "{at:?}");
+        assert!(pair[1] - pair[0] <= gap, "{at:?}");
     }
+    let (lo, hi) = headings
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), &h| (a.min(h), b.max(h)));
     assert!(
-        sorted[0] <= headings.last().unwrap() + 0.5 * fov,
-        "the far end is covered: {at:?}"
+        sorted[0] <= lo + gap && sorted[sorted.len() - 1] >= hi - gap,
+        "{at:?}"
     );
-    // 155° of headings: 5 images, where every 5th image read 14.
-    assert!(got.len() <= 6, "{} reads: {at:?}", got.len());
+}
+
+#[test]
+fn a_search_with_odometry_reads_an_image_per_step_of_new_headings() {
+    let step = PerceptionConfig::default().search_turn * fov();
+    let headings = sweep(35.0);
+    let got = reads(&mut perception(), &headings, true);
+    let at: Vec<f64> = got.iter().map(|r| r.1.to_degrees()).collect();
+    assert_eq!(got[0].1, 0.0, "the search's first image: {at:?}");
+    // No gap wider than a step plus one image's turn: every bearing the sweep passes is
+    // within two images.
+    assert_covered(&got, &headings, step + 0.051);
+    // 155° of headings: 8 images, where every 5th image read 14.
+    assert!(got.len() <= 8, "{} reads: {at:?}", got.len());
     let every_fifth = reads(&mut perception(), &headings, false).len();
     assert!(
-        every_fifth >= 2 * got.len(),
+        every_fifth >= got.len() + 5,
         "{every_fifth} vs {}",
         got.len()
     );
+}
+
+#[test]
+fn a_sweeps_turning_point_is_read_even_when_its_image_is_lost() {
+    // A sweep that turns back 20° out, short of a step (24.5°): only the turning-point rule
+    // reads its end, and the bearings beyond the first image's view are seen at once.
+    let headings = sweep(20.0);
+    let peak = headings
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.total_cmp(b.1))
+        .unwrap()
+        .0;
+    let near_end = |got: &[(usize, f64)]| {
+        got.iter()
+            .find(|r| r.0 > 0)
+            .is_some_and(|r| r.0 <= peak + 2 && r.1 > 12f64.to_radians())
+    };
+    let got = reads(&mut perception(), &headings, true);
+    assert!(near_end(&got), "{got:?}");
+    // The image at the reversal (the first turned back) lost: the next one is read.
+    let got = reads_dropping(&mut perception(), &headings, true, &[peak + 1]);
+    assert!(near_end(&got), "{got:?}");
+    assert_covered(
+        &got,
+        &headings,
+        PerceptionConfig::default().search_turn * fov() + 0.11,
+    );
+    // Turning back 5° out, within the first image's view: nothing new, no image there.
+    let got = reads(&mut perception(), &sweep(5.0), true);
+    assert!(got[1].1 < 0.0, "{got:?}");
 }
 
 #[test]
@@ -110,7 +161,7 @@ fn a_search_standing_still_reads_every_still_th_image_and_without_odometry_every
 }
 
 #[test]
-fn moving_away_from_where_the_search_stood_reads_again_at_once() {
+fn moving_away_from_where_the_search_stood_reads_as_without_odometry() {
     let mut per = perception();
     let t_robot_camera = DockConfig::default().mount.t_robot_camera();
     let camera = SimConfig::default().camera;
@@ -121,7 +172,15 @@ fn moving_away_from_where_the_search_stood_reads_again_at_once() {
     per.predict(&Se2::new(0.4, -0.1, 0.0), &t_robot_camera);
     assert!(!per.will_read(), "the same view again");
     per.skip();
-    // 5 cm on: another scene.
-    per.predict(&Se2::new(0.45, -0.1, 0.0), &t_robot_camera);
-    assert!(per.will_read());
+    // 5 cm on, another scene: every `search_every`-th image again.
+    let mut skipped = 1;
+    loop {
+        per.predict(&Se2::new(0.45, -0.1, 0.0), &t_robot_camera);
+        if per.will_read() {
+            break;
+        }
+        per.skip();
+        skipped += 1;
+    }
+    assert_eq!(skipped + 1, PerceptionConfig::default().search_every);
 }

@@ -235,6 +235,20 @@ fn impossible_perception_parameters_are_refused_by_name() {
             },
             "unseen_search_every",
         ),
+        (
+            PerceptionConfig {
+                search_turn: 0.0,
+                ..PerceptionConfig::default()
+            },
+            "search_turn",
+        ),
+        (
+            PerceptionConfig {
+                search_still_every: 0,
+                ..PerceptionConfig::default()
+            },
+            "search_still_every",
+        ),
     ] {
         let e = tagtrail_dock::Perception::new(
             sim.camera,
