@@ -471,12 +471,9 @@ pub(crate) fn rasterize(s: &Surfaces, aa: &Antialias, parallel: bool) -> (FloatI
                 }
             }
             let c = corners(x, y);
-            let near_edge = (x > 0 && edge[y * w + x - 1])
-                || (x + 1 < w && edge[y * w + x + 1])
-                || (y > 0 && edge[(y - 1) * w + x])
-                || (y + 1 < h && edge[(y + 1) * w + x]);
+            // Not on an edge, a busy pixel is beside one: probed.
             let full = edge[y * w + x]
-                || (near_edge && {
+                || (busy[x] && {
                     let uniform = probe_is_uniform(s, x, y, &c, &mut st);
                     st.probed += uniform as u64;
                     !uniform
