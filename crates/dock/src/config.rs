@@ -81,6 +81,14 @@ pub struct DockConfig {
     pub max_blind_m: f64,
     /// Best: sightings in the goal filter's window (default 6).
     pub filter_window: usize,
+    /// Best: while approaching, read an image every this many seconds (default 0.3 s, one
+    /// in three at 10 Hz; 0 reads every one). The goal is filtered in the odometry frame,
+    /// so between images it stays known, and the approach only has to end within
+    /// `align_radius`: the alignment reads its own images standing still. Images cost most
+    /// of a docking's CPU: on 100 runs of seed 1, every image gave a mean error of 1.29 mm
+    /// (max 3.9) with 39 approach images, one in three 1.28 mm (4.3) with 14, one in five
+    /// 1.40 mm (5.5) with 9; all docked.
+    pub approach_frame_period_s: f64,
     /// Best: command latency to predict over, s (default 0.05; 0 disables prediction).
     pub latency_s: f64,
 }
@@ -117,6 +125,7 @@ impl Default for DockConfig {
             align_frames: 3,
             max_blind_m: 0.3,
             filter_window: 6,
+            approach_frame_period_s: 0.3,
             latency_s: 0.05,
         }
     }
@@ -161,6 +170,7 @@ impl DockConfig {
             ("max_blind_m", self.max_blind_m),
             ("latency_s", self.latency_s),
             ("k_alpha", self.k_alpha),
+            ("approach_frame_period_s", self.approach_frame_period_s),
         ];
         for (name, v) in non_negative {
             if !(v.is_finite() && v >= 0.0) {

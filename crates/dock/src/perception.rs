@@ -11,7 +11,7 @@
 //! away, or beside the view as the robot closes in) no whole image is searched for it, save
 //! a rare check that the prediction is not wrong.
 
-use nalgebra::Point2;
+use nalgebra::{Point2, Vector2};
 use tagtrail_detect::{DetectConfig, Detector};
 use tagtrail_geometry::{CameraModel, Pose};
 use tagtrail_image::GrayImage;
@@ -136,6 +136,13 @@ pub struct PerceptionConfig {
     /// Otherwise (standing, or turning back over headings already searched) a search reads
     /// every n-th image (default 20).
     pub search_still_every: u32,
+    /// A whole-image search reads the image binned `n×n` (1..=4; default 2: a quarter of the
+    /// pixels, as AprilTag's `quad_decimate`). Tracked windows are read at full resolution.
+    /// The docking marker is at least ~30 px across in the whole image where the
+    /// simulator starts (1 m away), 15 px binned; on 200 start images binning by 2 and 3
+    /// found every marker the full image did, with corners within 0.4 px of the full
+    /// image's (median 0.04 px) for 2; by 4 it lost 24 of 158.
+    pub search_binning: usize,
 }
 
 impl Default for PerceptionConfig {
@@ -150,6 +157,7 @@ impl Default for PerceptionConfig {
             unseen_search_every: 12,
             search_turn: 0.35,
             search_still_every: 20,
+            search_binning: 2,
         }
     }
 }
@@ -221,6 +229,13 @@ impl Perception {
                 "search_turn",
                 "finite and > 0",
                 config.search_turn,
+            ));
+        }
+        if !(1..=4).contains(&config.search_binning) {
+            return Err(DockError::invalid(
+                "search_binning",
+                "in 1..=4",
+                config.search_binning,
             ));
         }
         for (name, v) in [
@@ -383,13 +398,37 @@ impl Perception {
         }
     }
 
-    /// Reads the window `roi` of an image (`window` holds just those pixels).
+    /// How window `roi` is read: binned `n×n` (a whole-image search,
+    /// [`PerceptionConfig::search_binning`]) or 1 (as it is).
+    pub fn binning_of(&self, roi: &Roi) -> usize {
+        if *roi == Roi::full(&self.camera) {
+            self.config.search_binning
+        } else {
+            1
+        }
+    }
+
+    /// Reads the window `roi` of an image (`window` holds just those pixels). A window read
+    /// binned ([`Self::binning_of`]) may come binned already (a simulator renders it so:
+    /// `roi.width / n` by `roi.height / n` pixels) or whole, and is then binned here.
     pub fn process_window(
         &mut self,
         window: &GrayImage,
         roi: Roi,
         capture_time: f64,
     ) -> FrameResult {
+        let n = self.binning_of(&roi);
+        let binned;
+        let (window, n) = if n == 1 {
+            (window, 1)
+        } else if (window.width(), window.height()) == (roi.width / n, roi.height / n) {
+            (window, n)
+        } else {
+            binned = window.binned(n);
+            (&binned, n)
+        };
+        // Binned pixel i sees pixels n·i .. n·i + n: its centre is at n·i + (n − 1)/2.
+        let (scale, shift) = (n as f64, (n as f64 - 1.0) / 2.0);
         self.idle = 0;
         self.last_roi = Some(roi);
         let mut result = FrameResult {
@@ -397,7 +436,7 @@ impl Perception {
             dock: None,
             other_ids: Vec::new(),
         };
-        let offset = nalgebra::Vector2::new(roi.x0 as f64, roi.y0 as f64);
+        let offset = Vector2::new(roi.x0 as f64, roi.y0 as f64);
         for d in self.detector.detect(window) {
             if d.id != self.marker_id {
                 result.other_ids.push(d.id);
@@ -406,7 +445,9 @@ impl Perception {
             if result.dock.is_some() {
                 continue;
             }
-            let corners = d.corners.map(|q| q + offset);
+            let corners = d
+                .corners
+                .map(|q| q * scale + Vector2::repeat(shift) + offset);
             if let Ok(p) = tagtrail_pose::solve_square(&self.camera, self.marker_side, &corners) {
                 result.dock = Some(MarkerSighting {
                     t_camera_marker: p.best.t_camera_object,

@@ -149,6 +149,32 @@ impl GrayImage {
         top * (1.0 - fy) + bottom * fy
     }
 
+    /// The image binned `b×b` (each pixel the rounded mean of a block; a partial block at the
+    /// right or bottom edge is dropped): pixel `(i, j)` sees what pixels `b·i .. b·i + b`
+    /// saw, so its centre is at `b·i + (b − 1)/2` in this image. `b = 0` counts as 1.
+    pub fn binned(&self, b: usize) -> GrayImage {
+        let b = b.max(1);
+        let (w, h) = (self.width / b, self.height / b);
+        let n = (b * b) as u32;
+        let mut data = Vec::with_capacity(w * h);
+        let mut sums = vec![0u32; w];
+        for j in 0..h {
+            sums.iter_mut().for_each(|s| *s = 0);
+            for y in j * b..j * b + b {
+                let row = &self.row(y)[..w * b];
+                for (s, block) in sums.iter_mut().zip(row.chunks_exact(b)) {
+                    *s += block.iter().map(|&v| v as u32).sum::<u32>();
+                }
+            }
+            data.extend(sums.iter().map(|&s| ((s + n / 2) / n) as u8));
+        }
+        Image {
+            width: w,
+            height: h,
+            data,
+        }
+    }
+
     /// Gray to RGB by replicating the channel.
     pub fn to_rgb(&self) -> RgbImage {
         let data = self.data.iter().flat_map(|&v| [v, v, v]).collect();
@@ -193,6 +219,24 @@ mod tests {
             Err(ImageError::BufferSize { len: 6, .. })
         ));
         assert!(GrayImage::from_vec(usize::MAX, 2, vec![]).is_err());
+    }
+
+    #[test]
+    fn binning_averages_blocks_and_drops_partial_ones() {
+        // 5x3, binned 2: two columns and one row of blocks.
+        let img = GrayImage::from_vec(
+            5,
+            3,
+            vec![0, 10, 20, 30, 99, 1, 3, 200, 201, 99, 7, 7, 7, 7, 7],
+        )
+        .unwrap();
+        let b = img.binned(2);
+        assert_eq!((b.width(), b.height()), (2, 1));
+        // (0 + 10 + 1 + 3) / 4 = 3.5 rounds up; (20 + 30 + 200 + 201) / 4 = 112.75.
+        assert_eq!(b.as_bytes(), &[4, 113]);
+        assert_eq!(img.binned(1).as_bytes(), img.as_bytes());
+        // (0 + 10 + 20 + 1 + 3 + 200 + 7 + 7 + 7) / 9 = 28.3.
+        assert_eq!(img.binned(3).as_bytes(), &[28]);
     }
 
     #[test]

@@ -91,13 +91,42 @@ impl Degradations {
         parallel: bool,
         fidelity: Fidelity,
     ) -> Result<GrayImage, RenderError> {
+        self.apply_binned(img, 1, frame_seed, parallel, fidelity)
+    }
+
+    /// As [`apply_with`](Self::apply_with), for an image whose pixels each bin `b×b` pixels
+    /// of the camera these degradations are given in (`b = 1`: that camera's own pixels,
+    /// the same image as `apply_with`). Each blur kernel is built for the camera's pixels
+    /// and binned with them (a kernel of a pixel or two would lose most of its spread if
+    /// drawn anew at `1/b` the length), and the noise is that of the mean of `b²`
+    /// independent pixels: read noise `1/b`, shot noise variance `1/b²`. This is binning
+    /// the full image, up to where the signal varies inside a binned pixel (which the
+    /// binned kernel takes as its mean) and the 8-bit rounding of each pixel before the
+    /// mean.
+    pub fn apply_binned(
+        &self,
+        img: FloatImage,
+        b: usize,
+        frame_seed: u64,
+        parallel: bool,
+        fidelity: Fidelity,
+    ) -> Result<GrayImage, RenderError> {
         let fast = fidelity == Fidelity::Fast;
+        let b = b.max(1);
         let mut img = img;
         if self.blur_sigma > 0.0 {
-            img = gaussian_blur(&img, self.blur_sigma, parallel);
+            img = if b == 1 {
+                gaussian_blur(&img, self.blur_sigma, parallel)
+            } else {
+                let k = bin_kernel_1d(&gaussian_kernel(self.blur_sigma), b);
+                separable_blur(&img, &k, parallel)
+            };
         }
         if self.motion_length > 0.0 {
-            img = if fast {
+            img = if b > 1 {
+                let taps = bin_taps(&motion_kernel(self.motion_length, self.motion_angle), b);
+                convolve_taps(&img, &taps, parallel)
+            } else if fast {
                 motion_blur_kernel(&img, self.motion_length, self.motion_angle, parallel)
             } else {
                 motion_blur(&img, self.motion_length, self.motion_angle, parallel)
@@ -105,10 +134,11 @@ impl Degradations {
         }
         if self.noise_sigma > 0.0 || self.shot_noise > 0.0 {
             let noise = if fast { add_noise_fast } else { add_noise };
+            let bf = b as f64;
             noise(
                 &mut img,
-                self.noise_sigma,
-                self.shot_noise,
+                self.noise_sigma / bf,
+                self.shot_noise / (bf * bf),
                 frame_seed,
                 parallel,
             );
@@ -135,9 +165,56 @@ fn gaussian_kernel(sigma: f64) -> Vec<f32> {
     w.iter().map(|v| (v / sum) as f32).collect()
 }
 
+/// The kernel `k` (offsets `-r..=r` in pixels) as seen by pixels binning `b` of them, for
+/// a signal constant inside each binned pixel: binned neighbour `m` gets the weight of the
+/// taps that land in it, averaged over the `b` source pixels of the binned one.
+fn bin_kernel_1d(k: &[f32], b: usize) -> Vec<f32> {
+    let taps: Vec<(i64, i64, f32)> = k
+        .iter()
+        .enumerate()
+        .map(|(j, &w)| (j as i64 - (k.len() / 2) as i64, 0, w))
+        .collect();
+    let binned = bin_taps_along(&taps, b, false);
+    let r = binned.iter().map(|t| t.0.abs()).max().unwrap_or(0);
+    let mut out = vec![0.0f32; 2 * r as usize + 1];
+    for (dx, _, w) in binned {
+        out[(dx + r) as usize] += w;
+    }
+    out
+}
+
+/// 2-D taps `(dx, dy, w)` binned `b×b` (see [`bin_kernel_1d`]).
+fn bin_taps(taps: &[(i64, i64, f32)], b: usize) -> Vec<(i64, i64, f32)> {
+    bin_taps_along(taps, b, true)
+}
+
+fn bin_taps_along(taps: &[(i64, i64, f32)], b: usize, two_d: bool) -> Vec<(i64, i64, f32)> {
+    let bi = b as i64;
+    let rows = if two_d { bi } else { 1 };
+    let share = 1.0 / (bi * rows) as f64;
+    let mut out: std::collections::BTreeMap<(i64, i64), f64> = Default::default();
+    for ty in 0..rows {
+        for tx in 0..bi {
+            for &(dx, dy, w) in taps {
+                let m = ((tx + dx).div_euclid(bi), (ty + dy).div_euclid(bi));
+                let m = if two_d { m } else { (m.0, 0) };
+                *out.entry((m.1, m.0)).or_default() += w as f64 * share;
+            }
+        }
+    }
+    out.into_iter()
+        .map(|((dy, dx), w)| (dx, dy, w as f32))
+        .collect()
+}
+
 /// Separable Gaussian blur, edges clamped.
 pub(crate) fn gaussian_blur(img: &FloatImage, sigma: f64, parallel: bool) -> FloatImage {
-    let k = gaussian_kernel(sigma);
+    separable_blur(img, &gaussian_kernel(sigma), parallel)
+}
+
+/// Separable blur by the symmetric kernel `k` (offsets `-r..=r`) along x then y, edges
+/// clamped.
+fn separable_blur(img: &FloatImage, k: &[f32], parallel: bool) -> FloatImage {
     let r = (k.len() / 2) as i64;
     let (w, h) = (img.width, img.height);
     let mut tmp = FloatImage::filled(w, h, 0.0);
@@ -269,11 +346,16 @@ pub(crate) fn motion_blur_kernel(
     angle: f64,
     parallel: bool,
 ) -> FloatImage {
-    let taps = motion_kernel(length, angle);
+    convolve_taps(img, &motion_kernel(length, angle), parallel)
+}
+
+/// The image convolved with `taps` (`(dx, dy, w)`: output `(x, y)` adds `w · in(x + dx,
+/// y + dy)`), edges clamped.
+fn convolve_taps(img: &FloatImage, taps: &[(i64, i64, f32)], parallel: bool) -> FloatImage {
     let (w, h) = (img.width, img.height);
     let mut out = FloatImage::filled(w, h, 0.0);
     each_row(&mut out.data, w, parallel, |y, row| {
-        for &(dx, dy, wt) in &taps {
+        for &(dx, dy, wt) in taps {
             let sy = (y as i64 + dy).clamp(0, h as i64 - 1) as usize;
             let src = &img.data[sy * w..(sy + 1) * w];
             // Columns whose tap x + dx lies inside the row, then the clamped ends.
@@ -418,6 +500,71 @@ mod tests {
         assert!((horizontal.get(31, 8) - 125.0).abs() < 10.0);
         assert_eq!(vertical.get(31, 8), 50.0);
         assert_eq!(vertical.get(32, 8), 200.0);
+    }
+
+    #[test]
+    fn binned_kernels_are_the_kernels_seen_by_binned_pixels() {
+        // A signal constant inside each 2×2 (and 3×3) block: blurring it at full resolution
+        // and binning gives what the binned kernel does to the binned signal.
+        let mut rng = Rng::new(9);
+        for b in [2usize, 3] {
+            let (bw, bh) = (13, 9);
+            let coarse: Vec<f32> = (0..bw * bh).map(|_| 255.0 * rng.uniform() as f32).collect();
+            let mut fine = FloatImage::filled(bw * b, bh * b, 0.0);
+            for y in 0..bh * b {
+                for x in 0..bw * b {
+                    fine.data[y * bw * b + x] = coarse[(y / b) * bw + x / b];
+                }
+            }
+            let binned = FloatImage {
+                width: bw,
+                height: bh,
+                data: coarse.clone(),
+            };
+            let bin = |img: &FloatImage| -> Vec<f32> {
+                let mut out = vec![0.0f32; bw * bh];
+                for y in 0..bh * b {
+                    for x in 0..bw * b {
+                        out[(y / b) * bw + x / b] += img.data[y * bw * b + x] / (b * b) as f32;
+                    }
+                }
+                out
+            };
+            for sigma in [0.4, 0.6, 1.7] {
+                let k = bin_kernel_1d(&gaussian_kernel(sigma), b);
+                assert!((k.iter().sum::<f32>() - 1.0).abs() < 1e-5);
+                let want = bin(&gaussian_blur(&fine, sigma, false));
+                let got = separable_blur(&binned, &k, false);
+                // Away from the clamped edges.
+                for y in 2..bh - 2 {
+                    for x in 2..bw - 2 {
+                        let (a, c) = (want[y * bw + x], got.data[y * bw + x]);
+                        assert!(
+                            (a - c).abs() < 1e-2,
+                            "b {b} sigma {sigma} at {x},{y}: {a} {c}"
+                        );
+                    }
+                }
+            }
+            for (length, angle) in [(1.8, 0.0), (5.3, 0.0), (3.0, 0.6)] {
+                let taps = bin_taps(&motion_kernel(length, angle), b);
+                assert!((taps.iter().map(|t| t.2).sum::<f32>() - 1.0).abs() < 1e-5);
+                let want = bin(&motion_blur_kernel(&fine, length, angle, false));
+                let got = convolve_taps(&binned, &taps, false);
+                for y in 3..bh - 3 {
+                    for x in 3..bw - 3 {
+                        let (a, c) = (want[y * bw + x], got.data[y * bw + x]);
+                        assert!(
+                            (a - c).abs() < 1e-2,
+                            "b {b} streak {length} at {x},{y}: {a} {c}"
+                        );
+                    }
+                }
+            }
+        }
+        // Binning by 1 keeps a kernel as it is.
+        let k = gaussian_kernel(0.8);
+        assert_eq!(bin_kernel_1d(&k, 1), k);
     }
 
     #[test]

@@ -10,7 +10,7 @@ use tagtrail_image::GrayImage;
 use crate::Fidelity;
 use crate::buffer::FloatImage;
 use crate::error::RenderError;
-use crate::raster::{GridView, RasterStats, RayGrid, Surfaces, rasterize};
+use crate::raster::{Antialias, GridView, RasterStats, RayGrid, Surfaces, rasterize};
 use crate::ray::CameraPlane;
 use crate::row_hits::PlaneLanes;
 use crate::scene::{Scene, Texture, check_pose};
@@ -35,7 +35,7 @@ pub struct Renderer {
     prepared: Vec<Prepared>,
     markers: Vec<Option<PlaneMarkers>>,
     parallel: bool,
-    grid: Option<Arc<RayGrid>>,
+    grids: Vec<Arc<RayGrid>>,
     fidelity: Fidelity,
 }
 
@@ -56,7 +56,7 @@ impl Renderer {
             prepared,
             markers,
             parallel: false,
-            grid: None,
+            grids: Vec::new(),
             fidelity: Fidelity::Reference,
         })
     }
@@ -74,10 +74,16 @@ impl Renderer {
 
     /// Uses the rays of `grid` (solved once for a camera) for every camera that is that
     /// camera or a window of it (see [`set_camera`](Self::set_camera)); other cameras solve
-    /// their own. `None` drops it. The image is the same either way, up to rays that agree to
-    /// Newton's tolerance.
+    /// their own. `None` drops it (and any added). The image is the same either way, up to
+    /// rays that agree to Newton's tolerance.
     pub fn set_ray_grid(&mut self, grid: Option<Arc<RayGrid>>) {
-        self.grid = grid;
+        self.grids = grid.into_iter().collect();
+    }
+
+    /// Adds a grid beside those set (another camera: a binned image of the same lens, say);
+    /// a camera uses the first grid it lies in.
+    pub fn add_ray_grid(&mut self, grid: Arc<RayGrid>) {
+        self.grids.push(grid);
     }
 
     /// Chooses exact or fast rendering (default [`Fidelity::Reference`]); applies to the
@@ -107,6 +113,14 @@ impl Renderer {
     ) -> Result<(), RenderError> {
         camera.validate()?;
         self.scene.camera = camera;
+        Ok(())
+    }
+
+    /// Changes the anti-aliasing (a binned image wants `b` times the samples per axis to
+    /// sample each of its pixels as densely as the pixels it bins).
+    pub fn set_antialias(&mut self, antialias: Antialias) -> Result<(), RenderError> {
+        antialias.validate()?;
+        self.scene.antialias = antialias;
         Ok(())
     }
 
@@ -216,7 +230,7 @@ impl Renderer {
             values,
             image_span,
             background: s.background as f32,
-            grid: self.grid.as_deref().and_then(|grid| {
+            grid: self.grids.iter().find_map(|grid| {
                 let (x0, y0) = grid.offset_of(&s.camera)?;
                 Some(GridView { grid, x0, y0 })
             }),

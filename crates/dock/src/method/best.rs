@@ -129,6 +129,21 @@ pub fn fine_plan(cfg: &DockConfig, goal: &Se2) -> Plan {
     ])
 }
 
+/// Whether an image exposed at `now` is read: as every method while searching and aligning;
+/// while approaching, one whenever `now` passes a multiple of `approach_frame_period_s`
+/// since the start (a schedule of the clock alone, so a dropped image is not chased).
+pub(crate) fn wants_frame(cfg: &DockConfig, s: &State, now: f64) -> bool {
+    let period = cfg.approach_frame_period_s;
+    match (&s.stage, s.start, s.last_time) {
+        (Stage::Track, Some(start), Some(last)) if s.done.is_none() && period > 0.0 => {
+            // A millionth of a period absorbs the clock's rounding.
+            let slot = |t: f64| ((t - start) / period + 1e-6).floor();
+            slot(now) > slot(last)
+        }
+        _ => s.wants_frame(cfg, now),
+    }
+}
+
 /// One step.
 pub fn step(cfg: &DockConfig, mut s: State, input: &Input) -> (State, Output) {
     let now = input.time;

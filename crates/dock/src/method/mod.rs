@@ -144,7 +144,11 @@ impl Docker {
     /// drives primitives blind or settles, and for `control`. A robot may skip processing
     /// such images; the simulator does not render them (no pixel of them would be used).
     pub fn wants_frame(&self, time: f64) -> bool {
-        self.method != Method::Control && self.state.wants_frame(&self.config, time)
+        match self.method {
+            Method::Control => false,
+            Method::Best => best::wants_frame(&self.config, &self.state, time),
+            _ => self.state.wants_frame(&self.config, time),
+        }
     }
 
     /// The phase after the last step.

@@ -53,7 +53,9 @@ pub fn simulate(
 ) -> Result<(Vec<RunResult>, f64), DockError> {
     sim.validate()?;
     cfg.validate()?;
-    let world = World::new(sim, &Se2::identity())?;
+    let mut world = World::new(sim, &Se2::identity())?;
+    // Solved once here, the binned camera's rays are shared by every thread's clone.
+    world.prepare_binning(perception.search_binning);
     let dictionary = Dictionary::predefined(&sim.dictionary)?;
     let perception = Perception::new(
         sim.camera,

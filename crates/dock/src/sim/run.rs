@@ -48,7 +48,7 @@ pub struct RunResult {
     pub frames: u32,
     /// Images in which the dock marker was found.
     pub detected: u32,
-    /// Pixels rendered over the run.
+    /// Pixels rendered over the run (a binned image counts its binned pixels).
     pub pixels: u64,
     /// Images rendered whole (nothing tracked: a search of the full image).
     pub full_frames: u32,
@@ -151,10 +151,11 @@ pub fn run_one_observed(
             let [wl, wr] = base.wheel_speeds();
             let (v, w) = ((wl + wr) / 2.0, (wr - wl) / sim.base.wheel_base);
             let frame_seed = Rng::fork(seed, 1000 + k as u64).next_u64();
-            let img = world.render(&t_world_camera, roi, v, w, frame_seed)?;
+            let bin = perception.binning_of(&roi);
+            let img = world.render_binned(&t_world_camera, roi, bin, v, w, frame_seed)?;
             let result = perception.process_window(&img, roi, t);
             frames += 1;
-            pixels += roi.area() as u64;
+            pixels += (img.width() * img.height()) as u64;
             full_frames += (roi == Roi::full(&sim.camera)) as u32;
             detected += result.dock.is_some() as u32;
             frames_pending.push_back((k + sim.frame_delay_steps, result));

@@ -34,10 +34,15 @@ pub struct World {
     exposure_s: f64,
     /// `T_world_marker`.
     pub t_world_marker: Pose,
-    /// The last window's reflectance, with its camera pose: a robot standing still sees
-    /// the same scene again (only the noise is drawn anew), so it is not rasterised twice.
-    last: Option<(Pose, Roi, FloatImage)>,
+    /// The last window's reflectance, with its camera pose and binning: a robot standing
+    /// still sees the same scene again (only the noise is drawn anew), so it is not
+    /// rasterised twice.
+    last: Option<(Pose, Roi, usize, FloatImage)>,
     reuse: bool,
+    /// Binnings whose camera has its rays solved ([`Self::prepare_binning`]).
+    binnings: Vec<usize>,
+    /// Anti-aliasing samples per axis of a full-resolution pixel.
+    samples: usize,
 }
 
 impl World {
@@ -138,7 +143,20 @@ impl World {
             t_world_marker,
             last: None,
             reuse: true,
+            binnings: vec![1],
+            samples: sim.antialias_samples,
         })
+    }
+
+    /// Solves the rays of the whole image binned `b×b` once (≈0.2/b² s), so that binned
+    /// renders ([`Self::render_binned`]) skip the solve; a clone shares them. Done on
+    /// demand otherwise.
+    pub fn prepare_binning(&mut self, b: usize) {
+        if !self.binnings.contains(&b) {
+            let grid = RayGrid::new(&binned_camera(&self.camera, b));
+            self.renderer.add_ray_grid(std::sync::Arc::new(grid));
+            self.binnings.push(b);
+        }
     }
 
     /// Whether a render from the last window's pose reuses its reflectance (default true;
@@ -159,14 +177,49 @@ impl World {
         w: f64,
         seed: u64,
     ) -> Result<GrayImage, DockError> {
+        self.render_binned(t_world_camera, roi, 1, v, w, seed)
+    }
+
+    /// [`Self::render`], binned `b×b` (`roi.width / b` by `roi.height / b` pixels): each
+    /// pixel is rendered over the area of the `b×b` pixels it bins, as densely sampled, and
+    /// the degradations are those of their mean
+    /// ([`Degradations::apply_binned`]): about what binning a full render gives, for a
+    /// quarter of the work at `b = 2` (a test compares them).
+    pub fn render_binned(
+        &mut self,
+        t_world_camera: &Pose,
+        roi: Roi,
+        b: usize,
+        v: f64,
+        w: f64,
+        seed: u64,
+    ) -> Result<GrayImage, DockError> {
+        if b == 0 || roi.width < b || roi.height < b {
+            return Err(DockError::invalid(
+                "binning",
+                format!("in 1..={}", roi.width.min(roi.height)),
+                b,
+            ));
+        }
         let mut signal = match &self.last {
-            Some((pose, r, img)) if pose == t_world_camera && *r == roi => img.clone(),
+            Some((pose, r, lb, img)) if pose == t_world_camera && *r == roi && *lb == b => {
+                img.clone()
+            }
             _ => {
-                self.renderer.set_camera(roi.camera(&self.camera))?;
+                if b > 1 && roi == Roi::full(&self.camera) {
+                    self.prepare_binning(b);
+                }
+                self.renderer
+                    .set_camera(binned_camera(&roi.camera(&self.camera), b))?;
+                // As densely sampled as the pixels it bins.
+                self.renderer.set_antialias(Antialias {
+                    samples: (self.samples * b).min(16),
+                    adaptive: true,
+                })?;
                 self.renderer.set_camera_pose(*t_world_camera)?;
                 let (img, _) = self.renderer.render_reflectance();
                 if self.reuse {
-                    self.last = Some((*t_world_camera, roi, img.clone()));
+                    self.last = Some((*t_world_camera, roi, b, img.clone()));
                 }
                 img
             }
@@ -181,6 +234,20 @@ impl World {
             d.motion_angle = 0.0;
         }
         let fidelity = self.renderer.fidelity();
-        Ok(d.apply_with(signal, Rng::new(seed).next_u64(), false, fidelity)?)
+        // Blur and streak are in full-image pixels, binned with them.
+        Ok(d.apply_binned(signal, b, Rng::new(seed).next_u64(), false, fidelity)?)
+    }
+}
+
+/// `camera`'s image binned `b×b`: `width / b` by `height / b` pixels, pixel `i` centred on
+/// the binned ones' centre `b·i + (b − 1)/2` (`CameraModel::scaled`'s convention).
+pub fn binned_camera(camera: &CameraModel, b: usize) -> CameraModel {
+    if b <= 1 {
+        return *camera;
+    }
+    CameraModel {
+        width: camera.width / b as u32,
+        height: camera.height / b as u32,
+        ..camera.scaled(1.0 / b as f64)
     }
 }
