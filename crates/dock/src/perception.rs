@@ -109,7 +109,9 @@ pub struct PerceptionConfig {
     pub detect: DetectConfig,
     /// Window growth around the last corners: a fraction of their extent (default 0.25).
     pub roi_grow: f64,
-    /// And at least this many pixels on each side (default 16).
+    /// And at least this many pixels on each side (default 8: the corner refinement's
+    /// profiles reach 5 px across an edge, and predicted corners are off by a pixel or two;
+    /// 16 cost 14 % more instructions per docking for no better docking).
     pub roi_margin_px: usize,
     /// The growth instead while odometry predicts the corners ([`Perception::predict`]):
     /// they are then off by its error over one frame, not by the motion (default 0.1).
@@ -143,6 +145,9 @@ pub struct PerceptionConfig {
     /// found every marker the full image did, with corners within 0.4 px of the full
     /// image's (median 0.04 px) for 2; by 4 it lost 24 of 158.
     pub search_binning: usize,
+    /// Re-read a tracked marker from where it is expected before searching its window
+    /// (default true; see [`Detector::reread`]).
+    pub reread: bool,
 }
 
 impl Default for PerceptionConfig {
@@ -150,7 +155,7 @@ impl Default for PerceptionConfig {
         PerceptionConfig {
             detect: DetectConfig::default(),
             roi_grow: 0.25,
-            roi_margin_px: 16,
+            roi_margin_px: 8,
             predicted_grow: 0.1,
             roi_patience: 2,
             search_every: 5,
@@ -158,6 +163,7 @@ impl Default for PerceptionConfig {
             search_turn: 0.35,
             search_still_every: 20,
             search_binning: 2,
+            reread: true,
         }
     }
 }
@@ -437,7 +443,21 @@ impl Perception {
             other_ids: Vec::new(),
         };
         let offset = Vector2::new(roi.x0 as f64, roi.y0 as f64);
-        for d in self.detector.detect(window) {
+        // A tracked marker is first re-read from the corners it is expected at (no
+        // segmentation: the same corner refinement, decode and pattern check as a search,
+        // at a fraction of the cost); the window is searched when that fails.
+        let reread = match self.last {
+            Some(c) if n == 1 && self.config.reread => {
+                self.detector
+                    .reread(window, 0, self.marker_id, &c.map(|q| q - offset), true)
+            }
+            _ => None,
+        };
+        let detections = match reread {
+            Some(d) => vec![d],
+            None => self.detector.detect(window),
+        };
+        for d in detections {
             if d.id != self.marker_id {
                 result.other_ids.push(d.id);
                 continue;

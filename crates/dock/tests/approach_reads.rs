@@ -73,7 +73,10 @@ fn the_approach_reads_an_image_per_period_and_still_docks() {
             .count();
         assert_eq!(a.len(), offered, "run {index}: every image read");
         // Sparse: never two within one period (0.3 s at 10 Hz: one step in three).
-        assert!(b.windows(2).all(|t| t[1] - t[0] > 0.25), "run {index}: {b:?}");
+        assert!(
+            b.windows(2).all(|t| t[1] - t[0] > 0.25),
+            "run {index}: {b:?}"
+        );
         assert!(
             b.len() * 2 < a.len() && b.len() >= 3,
             "run {index}: {} images approaching against {}",

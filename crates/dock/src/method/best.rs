@@ -57,6 +57,9 @@ const HEADING_FIRST_RADIUS: f64 = 0.012;
 /// Largest drive between two measurements that estimates the heading gain, m: farther, the
 /// view changes by more than the heading (the first round may drive up to `align_radius`).
 const GAIN_MAX_DRIVE: f64 = 0.012;
+/// A stationary measurement whose first sighting is farther than this many position
+/// tolerances from the goal takes that sighting alone.
+const FAR_ALIGN: f64 = 3.0;
 /// Gains outside this range are taken for noise (a gain near 0 would turn without bound).
 const GAIN_RANGE: std::ops::RangeInclusive<f64> = 0.5..=3.0;
 
@@ -196,7 +199,13 @@ pub fn step(cfg: &DockConfig, mut s: State, input: &Input) -> (State, Output) {
             }
             (s, out(polar(cfg, &goal), Phase::Approaching))
         }
-        Stage::Measure { .. } => match s.measure(cfg, now, cfg.align_frames) {
+        Stage::Measure { .. } => match s.measure_until(cfg, now, &|samples| {
+            // A first sighting well outside the tolerance is followed by a correction
+            // whatever the average says: it plans that correction alone (its noise, a
+            // fraction of a millimetre, is below what the correction itself leaves).
+            let far = samples[0].distance() > FAR_ALIGN * cfg.align_position_tolerance;
+            if far { 1 } else { cfg.align_frames }
+        }) {
             Ok(None) => (s, out(Command::STOP, Phase::Aligning)),
             Ok(Some(measured)) => {
                 let goal = correct_heading(&mut s, cfg, &measured);
@@ -262,5 +271,55 @@ pub fn step(cfg: &DockConfig, mut s: State, input: &Input) -> (State, Output) {
             }
         },
         _ => s.finish(Phase::Failed(Failure::Timeout { elapsed_s: 0.0 })),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::method::common::Sighting;
+
+    /// Measuring while aligning, with one sighting of `goal` (`T_robot_goal`) arrived.
+    fn measuring(goal: Se2) -> State {
+        State {
+            start: Some(0.0),
+            stage: Stage::Measure {
+                since: 0.0,
+                samples: Vec::new(),
+                aligning: true,
+            },
+            fresh: Some(Sighting {
+                capture_time: 1.0,
+                goal,
+                range: 0.3,
+                bearing: 0.0,
+                ambiguity: 10.0,
+            }),
+            last_seen: Some(1.0),
+            ..State::default()
+        }
+    }
+
+    #[test]
+    fn a_far_sighting_plans_alone_a_near_one_is_averaged() {
+        let cfg = DockConfig::default();
+        let input = Input {
+            time: 1.0,
+            odometry: Some(Se2::identity()),
+            frame: None,
+        };
+        // Three tolerances out and more: that sighting plans the correction.
+        let far = FAR_ALIGN * cfg.align_position_tolerance * 1.5;
+        let (s, out) = step(&cfg, measuring(Se2::new(far, 0.0, 0.0)), &input);
+        assert!(matches!(s.stage, Stage::Execute(_)), "{:?}", s.stage);
+        assert_eq!(out.phase, Phase::Aligning);
+        // Nearer, it waits for `align_frames` sightings (the docking decision is theirs).
+        let near = FAR_ALIGN * cfg.align_position_tolerance * 0.5;
+        let (s, out) = step(&cfg, measuring(Se2::new(near, 0.0, 0.0)), &input);
+        match &s.stage {
+            Stage::Measure { samples, .. } => assert_eq!(samples.len(), 1),
+            other => panic!("still measuring, not {other:?}"),
+        }
+        assert_eq!(out.command, Command::STOP);
     }
 }

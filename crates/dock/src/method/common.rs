@@ -259,6 +259,17 @@ impl State {
         now: f64,
         n: usize,
     ) -> Result<Option<Se2>, Failure> {
+        self.measure_until(cfg, now, &|_| n)
+    }
+
+    /// [`Self::measure`], with the number of sightings to average decided from those taken
+    /// (`need(samples)`, called after each).
+    pub(crate) fn measure_until(
+        &mut self,
+        cfg: &DockConfig,
+        now: f64,
+        need: &dyn Fn(&[Se2]) -> usize,
+    ) -> Result<Option<Se2>, Failure> {
         let fresh = self.fresh;
         let Stage::Measure {
             since,
@@ -274,7 +285,7 @@ impl State {
         {
             samples.push(f.goal);
         }
-        if samples.len() >= n {
+        if !samples.is_empty() && samples.len() >= need(samples) {
             return Ok(Some(mean(samples)));
         }
         let unseen = now - self.last_seen.unwrap_or(ready).max(ready);
