@@ -457,6 +457,7 @@ pub(crate) fn rasterize(s: &Surfaces, aa: &Antialias, parallel: bool) -> (FloatI
         }
     }
     let pattern = aa.pattern();
+    let few_samples = pattern.len() <= 4 && !has_image_texture(s);
     let mut out = FloatImage::filled(w, h, 0.0);
     let stats = for_rows(&mut out.data, w, parallel, |y, row| {
         let mut st = RasterStats::default();
@@ -471,8 +472,11 @@ pub(crate) fn rasterize(s: &Surfaces, aa: &Antialias, parallel: bool) -> (FloatI
                 }
             }
             let c = corners(x, y);
-            // Not on an edge, a busy pixel is beside one: probed.
+            // Not on an edge, a busy pixel is beside one: probed, unless its samples are no
+            // more than the probes (N ≤ 2: 4 samples against 5 probes, which would then
+            // take the same samples), when it is sampled at once.
             let full = edge[y * w + x]
+                || (busy[x] && few_samples)
                 || (busy[x] && {
                     let uniform = probe_is_uniform(s, x, y, &c, &mut st);
                     st.probed += uniform as u64;
@@ -495,6 +499,12 @@ pub(crate) fn rasterize(s: &Surfaces, aa: &Antialias, parallel: bool) -> (FloatI
                 ..Default::default()
             },
     )
+}
+
+/// Whether any plane is an image texture: a uniform pixel there is one mip-mapped sample
+/// of its footprint, which a few point samples would alias.
+fn has_image_texture(s: &Surfaces) -> bool {
+    s.textures.iter().any(|t| t.has_image())
 }
 
 /// The value of a pixel whose corners agree.

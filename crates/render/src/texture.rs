@@ -169,6 +169,11 @@ impl Prepared {
         }
     }
 
+    /// Whether this is an image texture (its texels are shaded, not classed).
+    pub fn has_image(&self) -> bool {
+        matches!(self, Prepared::Image { .. })
+    }
+
     /// The class at `p` on the front face (`p` inside [`bounds`](Self::bounds)).
     #[inline]
     pub fn class_at(&self, p: Point2<f64>) -> u8 {

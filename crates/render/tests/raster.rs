@@ -440,3 +440,37 @@ fn fast_fidelity_renders_the_reference_image_up_to_noise_draws() {
     );
     assert!((sr - sf).abs() < 0.1, "{sr} {sf}");
 }
+
+#[test]
+fn with_two_samples_a_side_pixels_beside_an_edge_are_sampled_not_probed() {
+    // Four samples are fewer rays than the five probes, which would lead to the same four
+    // samples: every pixel on or beside an edge is sampled, and the image is the one that
+    // samples every pixel, but where a feature thinner than a pixel hides from all the
+    // lattice points around a pixel.
+    let camera = strong_barrel();
+    let mut s = tilted_marker_scene(camera);
+    for (samples, probes) in [(2, false), (3, true)] {
+        s.antialias = Antialias {
+            samples,
+            adaptive: true,
+        };
+        let adaptive = Renderer::new(s.clone(), &Assets::new()).unwrap();
+        let mut every = s.clone();
+        every.antialias.adaptive = false;
+        let every = Renderer::new(every, &Assets::new()).unwrap();
+        let (a, sa) = adaptive.render_reflectance();
+        let (b, sb) = every.render_reflectance();
+        assert_eq!(sa.probed > 0, probes, "{samples} samples: {sa:?}");
+        assert!(sa.supersampled > 1000 && sb.supersampled as usize == a.data.len());
+        let differ = a
+            .data
+            .iter()
+            .zip(&b.data)
+            .filter(|(x, y)| (**x - **y).abs() > 1e-6)
+            .count();
+        assert!(
+            differ * 1000 < a.data.len(),
+            "{samples} samples: {differ} pixels differ"
+        );
+    }
+}
