@@ -181,7 +181,8 @@ impl World {
     }
 
     /// [`Self::render`], binned `b×b` (`roi.width / b` by `roi.height / b` pixels): each
-    /// pixel is rendered over the area of the `b×b` pixels it bins, as densely sampled, and
+    /// pixel is rendered over the area of the `b×b` pixels it bins, its edges located as
+    /// finely, and
     /// the degradations are those of their mean
     /// ([`Degradations::apply_binned`]): about what binning a full render gives, for a
     /// quarter of the work at `b = 2` (a test compares them).
@@ -211,9 +212,8 @@ impl World {
                 }
                 self.renderer
                     .set_camera(binned_camera(&roi.camera(&self.camera), b))?;
-                // As densely sampled as the pixels it bins.
                 self.renderer.set_antialias(Antialias {
-                    samples: (self.samples * b).min(16),
+                    samples: binned_samples(self.samples, b),
                     adaptive: true,
                 })?;
                 self.renderer.set_camera_pose(*t_world_camera)?;
@@ -249,5 +249,34 @@ pub fn binned_camera(camera: &CameraModel, b: usize) -> CameraModel {
         width: camera.width / b as u32,
         height: camera.height / b as u32,
         ..camera.scaled(1.0 / b as f64)
+    }
+}
+
+/// Samples per axis for a pixel binning `b×b` pixels sampled `n×n` each: the n-rooks
+/// pattern locates an axis-aligned edge to `1/(2N²)` of a pixel, so the binned pixel's `N`
+/// is the smallest with `N² ≥ b·n²`: edges are located at least as finely, in full-image
+/// pixels, as in the full image (3 for 2×2 binning of 2×2 samples: 1/9 px against 1/8).
+fn binned_samples(n: usize, b: usize) -> usize {
+    let want = b * n * n;
+    (n..=16).find(|m| m * m >= want).unwrap_or(16)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::binned_samples;
+
+    #[test]
+    fn binned_pixels_locate_edges_at_least_as_finely() {
+        // (samples, binning) → N with N² ≥ b·n².
+        for (n, b, want) in [
+            (2, 1, 2),
+            (2, 2, 3),
+            (2, 4, 4),
+            (3, 2, 5),
+            (6, 3, 11),
+            (8, 4, 16),
+        ] {
+            assert_eq!(binned_samples(n, b), want, "{n} samples, binned {b}");
+        }
     }
 }
