@@ -1,5 +1,5 @@
 //! `best` reads an image every `approach_frame_period_s` while approaching (the goal is
-//! filtered in the odometry frame), and every image while searching and aligning.
+//! filtered in the odometry frame), and still docks.
 
 use tagtrail_dock::frames::Se2;
 use tagtrail_dock::sim::batch::run_seed;

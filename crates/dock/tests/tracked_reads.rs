@@ -27,7 +27,6 @@ fn a_reread_gives_the_search_s_corners() {
         .unwrap()
     };
     let t_robot_camera = cfg.mount.t_robot_camera();
-    let mut worst: f64 = 0.0;
     for (k, (range, side, turn)) in [(0.8, 0.05, 0.1), (0.5, -0.03, -0.2), (0.32, 0.0, 0.02)]
         .into_iter()
         .enumerate()
@@ -61,15 +60,18 @@ fn a_reread_gives_the_search_s_corners() {
             .process_window(&img, roi, 0.1)
             .dock
             .expect("searched");
-        for (p, q) in a.corners.iter().zip(&b.corners) {
-            worst = worst.max((p - q).norm());
-        }
+        let worst = a
+            .corners
+            .iter()
+            .zip(&b.corners)
+            .map(|(p, q)| (p - q).norm())
+            .fold(0.0, f64::max);
+        // The two start from other quads, so a re-read that ran lands a little elsewhere:
+        // the very same corners would mean it fell back to the search.
+        assert!(worst > 0.0, "range {range}: the re-read did not run");
+        assert!(
+            worst < 0.01,
+            "range {range}: re-read corners {worst:.4} px from the search's"
+        );
     }
-    // The two start from other quads, so a re-read that ran lands a little elsewhere: the
-    // same corners everywhere would mean it always fell back to the search.
-    assert!(worst > 0.0, "the re-read never ran");
-    assert!(
-        worst < 0.05,
-        "re-read corners {worst:.3} px from the search's"
-    );
 }

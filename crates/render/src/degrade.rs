@@ -102,7 +102,7 @@ impl Degradations {
     /// independent pixels: read noise `1/b`, shot noise variance `1/b²`. This is binning
     /// the full image, up to where the signal varies inside a binned pixel (which the
     /// binned kernel takes as its mean) and the 8-bit rounding of each pixel before the
-    /// mean.
+    /// mean. A JPEG round trip, if any, is applied to the binned image.
     pub fn apply_binned(
         &self,
         img: FloatImage,

@@ -116,8 +116,8 @@ impl Renderer {
         Ok(())
     }
 
-    /// Changes the anti-aliasing (a binned image wants `b` times the samples per axis to
-    /// sample each of its pixels as densely as the pixels it bins).
+    /// Changes the anti-aliasing (a binned image wants more samples per axis to locate its
+    /// edges as finely as the image it bins).
     pub fn set_antialias(&mut self, antialias: Antialias) -> Result<(), RenderError> {
         antialias.validate()?;
         self.scene.antialias = antialias;

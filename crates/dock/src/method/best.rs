@@ -133,15 +133,21 @@ pub fn fine_plan(cfg: &DockConfig, goal: &Se2) -> Plan {
 }
 
 /// Whether an image exposed at `now` is read: as every method while searching and aligning;
-/// while approaching, one whenever `now` passes a multiple of `approach_frame_period_s`
-/// since the start (a schedule of the clock alone, so a dropped image is not chased).
-pub(crate) fn wants_frame(cfg: &DockConfig, s: &State, now: f64) -> bool {
+/// while approaching, one exposed at least `approach_frame_period_s` after the last one
+/// read (an image asked about late still counts; a camera faster than the control loop
+/// still gives one per period).
+pub(crate) fn wants_frame(cfg: &DockConfig, s: &mut State, now: f64) -> bool {
     let period = cfg.approach_frame_period_s;
-    match (&s.stage, s.start, s.last_time) {
-        (Stage::Track, Some(start), Some(last)) if s.done.is_none() && period > 0.0 => {
+    match s.stage {
+        Stage::Track if s.done.is_none() && period > 0.0 => {
             // A millionth of a period absorbs the clock's rounding.
-            let slot = |t: f64| ((t - start) / period + 1e-6).floor();
-            slot(now) > slot(last)
+            if s.approach_last
+                .is_some_and(|t| now - t < period * (1.0 - 1e-6))
+            {
+                return false;
+            }
+            s.approach_last = Some(now);
+            true
         }
         _ => s.wants_frame(cfg, now),
     }
@@ -298,6 +304,35 @@ mod tests {
             last_seen: Some(1.0),
             ..State::default()
         }
+    }
+
+    #[test]
+    fn an_approach_reads_an_image_a_period_after_the_last() {
+        let cfg = DockConfig::default();
+        let p = cfg.approach_frame_period_s;
+        let mut s = State {
+            start: Some(0.0),
+            last_time: Some(1.0),
+            stage: Stage::Track,
+            ..State::default()
+        };
+        // The first is read, then none until a period has passed.
+        assert!(wants_frame(&cfg, &mut s, 1.0));
+        assert!(!wants_frame(&cfg, &mut s, 1.0 + 0.5 * p));
+        assert!(!wants_frame(&cfg, &mut s, 1.0 + 0.99 * p));
+        assert!(wants_frame(&cfg, &mut s, 1.0 + p));
+        // Asked late (exposed before the last control step), it still counts.
+        s.last_time = Some(3.0);
+        assert!(wants_frame(&cfg, &mut s, 2.0));
+        // Period 0 reads every image; out of the approach, the shared rule decides.
+        let every = DockConfig {
+            approach_frame_period_s: 0.0,
+            ..cfg.clone()
+        };
+        assert!(wants_frame(&every, &mut s, 2.01));
+        assert!(wants_frame(&every, &mut s, 2.02));
+        s.stage = Stage::Execute(Plan::new(vec![Primitive::Turn(0.1)]));
+        assert!(!wants_frame(&cfg, &mut s, 9.0));
     }
 
     #[test]

@@ -45,6 +45,9 @@ pub struct State {
     pub(crate) heading_gain: Option<f64>,
     /// Best, aligning: corrections in a row planned on odometry alone (marker out of view).
     pub(crate) blind_rounds: u32,
+    /// Best, approaching: the exposure time of the last image it chose to read
+    /// ([`Docker::wants_frame`](crate::method::Docker::wants_frame)).
+    pub(crate) approach_last: Option<f64>,
     pub(crate) done: Option<Phase>,
 }
 

@@ -141,12 +141,14 @@ impl Docker {
     }
 
     /// Whether the next image (exposed at `time`) will be read: `false` while the method
-    /// drives primitives blind or settles, and for `control`. A robot may skip processing
-    /// such images; the simulator does not render them (no pixel of them would be used).
-    pub fn wants_frame(&self, time: f64) -> bool {
+    /// drives primitives blind or settles, and for `control`; `best`, approaching, reads an
+    /// image `approach_frame_period_s` after the last it read, and a `true` answer counts
+    /// as read (ask once per image that arrived). A robot may skip processing the others; the
+    /// simulator does not render them (no pixel of them would be used).
+    pub fn wants_frame(&mut self, time: f64) -> bool {
         match self.method {
             Method::Control => false,
-            Method::Best => best::wants_frame(&self.config, &self.state, time),
+            Method::Best => best::wants_frame(&self.config, &mut self.state, time),
             _ => self.state.wants_frame(&self.config, time),
         }
     }

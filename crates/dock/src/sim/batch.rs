@@ -13,7 +13,7 @@ use crate::config::DockConfig;
 use crate::error::DockError;
 use crate::frames::Se2;
 use crate::method::Method;
-use crate::perception::{Perception, PerceptionConfig};
+use crate::perception::{Perception, PerceptionConfig, Roi};
 use crate::sim::SimConfig;
 use crate::sim::run::{RunResult, run_one};
 use crate::sim::world::World;
@@ -54,8 +54,6 @@ pub fn simulate(
     sim.validate()?;
     cfg.validate()?;
     let mut world = World::new(sim, &Se2::identity())?;
-    // Solved once here, the binned camera's rays are shared by every thread's clone.
-    world.prepare_binning(perception.search_binning);
     let dictionary = Dictionary::predefined(&sim.dictionary)?;
     let perception = Perception::new(
         sim.camera,
@@ -64,6 +62,9 @@ pub fn simulate(
         cfg.dock.marker_side,
         perception.clone(),
     )?;
+    // Solved once here (the binning validated above), the binned camera's rays are shared by
+    // every thread's clone.
+    world.prepare_binning(perception.binning_of(&Roi::full(&sim.camera)));
     let started = Instant::now();
     let results: Result<Vec<RunResult>, DockError> = (0..runs)
         .into_par_iter()

@@ -140,12 +140,13 @@ pub fn run_one_observed(
         // The window follows the robot's motion (odometry).
         perception.predict(&base.odometry, &t_robot_camera);
         let dropped = events.uniform() < sim.drop_rate;
-        let read = docker.wants_frame(t) && perception.will_read();
+        // A lost image never reaches the robot, which cannot ask about it.
+        let read = !dropped && docker.wants_frame(t) && perception.will_read();
         let mut rendered = None;
         if !dropped && !read {
             // Nobody would read a pixel of this image: it is not rendered.
             perception.skip();
-        } else if !dropped {
+        } else if read {
             let t_world_camera = base.truth.to_pose(0.0) * t_robot_camera;
             let roi = perception.roi();
             let [wl, wr] = base.wheel_speeds();

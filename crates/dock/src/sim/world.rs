@@ -152,7 +152,8 @@ impl World {
     /// renders ([`Self::render_binned`]) skip the solve; a clone shares them. Done on
     /// demand otherwise.
     pub fn prepare_binning(&mut self, b: usize) {
-        if !self.binnings.contains(&b) {
+        // Binning 1 is the full camera's grid; 0 is no binning at all.
+        if b > 1 && !self.binnings.contains(&b) {
             let grid = RayGrid::new(&binned_camera(&self.camera, b));
             self.renderer.add_ray_grid(std::sync::Arc::new(grid));
             self.binnings.push(b);
