@@ -444,8 +444,9 @@ impl Perception {
         };
         let offset = Vector2::new(roi.x0 as f64, roi.y0 as f64);
         // A tracked marker is first re-read from the corners it is expected at (no
-        // segmentation: the same corner refinement, decode and pattern check as a search,
-        // at a fraction of the cost); the window is searched when that fails.
+        // segmentation: the search's corner refinement and decode, the dock's code in the
+        // expected orientation, a pattern check that must not reject it; a fraction of the
+        // cost); the window is searched when that fails.
         let reread = match self.last {
             Some(c) if n == 1 && self.config.reread => {
                 self.detector

@@ -521,45 +521,42 @@ mod tests {
                 height: bh,
                 data: coarse.clone(),
             };
-            let bin = |img: &FloatImage| -> Vec<f32> {
-                let mut out = vec![0.0f32; bw * bh];
+            // The full-resolution result, binned, against the binned one, `edge` binned
+            // pixels away from the clamped edges.
+            let agree = |fine_out: &FloatImage, got: &FloatImage, edge: usize, what: &str| {
+                let mut want = vec![0.0f32; bw * bh];
                 for y in 0..bh * b {
                     for x in 0..bw * b {
-                        out[(y / b) * bw + x / b] += img.data[y * bw * b + x] / (b * b) as f32;
+                        want[(y / b) * bw + x / b] +=
+                            fine_out.data[y * bw * b + x] / (b * b) as f32;
                     }
                 }
-                out
+                for y in edge..bh - edge {
+                    for x in edge..bw - edge {
+                        let (a, c) = (want[y * bw + x], got.data[y * bw + x]);
+                        assert!((a - c).abs() < 1e-2, "b {b} {what} at {x},{y}: {a} {c}");
+                    }
+                }
             };
             for sigma in [0.4, 0.6, 1.7] {
                 let k = bin_kernel_1d(&gaussian_kernel(sigma), b);
                 assert!((k.iter().sum::<f32>() - 1.0).abs() < 1e-5);
-                let want = bin(&gaussian_blur(&fine, sigma, false));
-                let got = separable_blur(&binned, &k, false);
-                // Away from the clamped edges.
-                for y in 2..bh - 2 {
-                    for x in 2..bw - 2 {
-                        let (a, c) = (want[y * bw + x], got.data[y * bw + x]);
-                        assert!(
-                            (a - c).abs() < 1e-2,
-                            "b {b} sigma {sigma} at {x},{y}: {a} {c}"
-                        );
-                    }
-                }
+                agree(
+                    &gaussian_blur(&fine, sigma, false),
+                    &separable_blur(&binned, &k, false),
+                    2,
+                    &format!("sigma {sigma}"),
+                );
             }
             for (length, angle) in [(1.8, 0.0), (5.3, 0.0), (3.0, 0.6)] {
                 let taps = bin_taps(&motion_kernel(length, angle), b);
                 assert!((taps.iter().map(|t| t.2).sum::<f32>() - 1.0).abs() < 1e-5);
-                let want = bin(&motion_blur_kernel(&fine, length, angle, false));
-                let got = convolve_taps(&binned, &taps, false);
-                for y in 3..bh - 3 {
-                    for x in 3..bw - 3 {
-                        let (a, c) = (want[y * bw + x], got.data[y * bw + x]);
-                        assert!(
-                            (a - c).abs() < 1e-2,
-                            "b {b} streak {length} at {x},{y}: {a} {c}"
-                        );
-                    }
-                }
+                agree(
+                    &motion_blur_kernel(&fine, length, angle, false),
+                    &convolve_taps(&binned, &taps, false),
+                    3,
+                    &format!("streak {length}"),
+                );
             }
         }
         // Binning by 1 keeps a kernel as it is.

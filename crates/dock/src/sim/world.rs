@@ -183,8 +183,7 @@ impl World {
 
     /// [`Self::render`], binned `b×b` (`roi.width / b` by `roi.height / b` pixels): each
     /// pixel is rendered over the area of the `b×b` pixels it bins, its edges located as
-    /// finely, and
-    /// the degradations are those of their mean
+    /// finely, and the degradations are those of their mean
     /// ([`Degradations::apply_binned`]): about what binning a full render gives, for a
     /// quarter of the work at `b = 2` (a test compares them).
     pub fn render_binned(
